@@ -40,7 +40,7 @@ test-asan: deps
 # its seed corpus fuzz/corpus/<name>/ (new inputs go to build-fuzz/corpus/, crashes to
 # build-fuzz/artifacts/). Not part of `make test`. Installs clang on first use (fuzz-deps).
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS ?= keypoints init_params bvh body_model pose_ndf
+FUZZ_TARGETS ?= keypoints init_params bvh body_model pose_ndf smpl_npz gmm asf_amc deepmimic
 FUZZ_CXX ?= clang++-14
 FUZZ_CC ?= clang-14
 
@@ -55,7 +55,7 @@ fuzz: fuzz-deps
 	@mkdir -p build-fuzz/artifacts
 	@set -e; for t in $(FUZZ_TARGETS); do \
 	  mkdir -p build-fuzz/corpus/$$t; \
-	  case $$t in body_model|pose_ndf) max_len=32768;; *) max_len=8192;; esac; \
+	  case $$t in body_model|pose_ndf|gmm) max_len=32768;; *) max_len=8192;; esac; \
 	  echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
 	  build-fuzz/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=1024 \
 	    -max_len=$$max_len -print_final_stats=1 \

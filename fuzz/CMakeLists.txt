@@ -20,10 +20,15 @@ bodyfit_add_fuzzer(fuzz_init_params bodyfit_io)
 bodyfit_add_fuzzer(fuzz_bvh bodyfit_motion)
 bodyfit_add_fuzzer(fuzz_body_model bodyfit_model)
 bodyfit_add_fuzzer(fuzz_pose_ndf bodyfit_prior)
+bodyfit_add_fuzzer(fuzz_smpl_npz bodyfit_model)
+bodyfit_add_fuzzer(fuzz_gmm bodyfit_prior)
+bodyfit_add_fuzzer(fuzz_asf_amc bodyfit_motion)
+bodyfit_add_fuzzer(fuzz_deepmimic bodyfit_motion)
 
-# Writes the binary seeds fuzz/corpus/{body_model,pose_ndf}/ (tiny synthetic model and network).
+# Writes the generated seeds fuzz/corpus/{body_model,pose_ndf,smpl_npz,gmm}/ (tiny synthetic
+# model, network, SMPL-family .npz files and GMM).
 add_executable(fuzz_make_seeds make_seeds.cc)
-target_link_libraries(fuzz_make_seeds PRIVATE bodyfit_model bodyfit_prior)
+target_link_libraries(fuzz_make_seeds PRIVATE bodyfit_model bodyfit_prior libzip::zip nlohmann_json::nlohmann_json)
 target_include_directories(fuzz_make_seeds PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 
 add_custom_target(bodyfit_fuzzers DEPENDS ${BODYFIT_FUZZERS} fuzz_make_seeds)

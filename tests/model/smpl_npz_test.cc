@@ -427,6 +427,49 @@ TEST_F(SmplNpzTest, ObjectMemberIsOnlyAnErrorWhenRead) {
   EXPECT_NO_THROW(LoadSmplNpz(path));  // reads only what it needs
 }
 
+// Found while writing fuzz/fuzz_smpl_npz, reproduced with it under -malloc_limit_mb=100
+// (fuzz/corpus/smpl_npz/crash_member_size_256mb.npz): a directory entry announcing a 256 MB member
+// in a 3 KB archive got a 256 MB buffer before the read found the lie. A
+// size that the compressed bytes cannot hold (stored: more than them; deflate: more than 1032 times
+// them) is now an error before anything is allocated.
+TEST_F(SmplNpzTest, FuzzRegressionOversizedDirectoryEntryIsRejectedBeforeAllocating) {
+  const Members members = {{"a", Npy<double>("<f8", {16, 16}, std::vector<double>(256, 0.0))},
+                           {"b", Npy<int32_t>("<i4", {3}, {-1, 0, 1})}};
+  for (const bool deflate : {false, true}) {
+    SCOPED_TRACE(deflate);
+    const std::string path = Write(deflate ? "big_c.npz" : "big_s.npz", members, deflate);
+    std::string bytes;
+    {
+      std::ifstream in(path, std::ios::binary);
+      bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    const auto get32 = [&](size_t at) {
+      uint32_t v = 0;
+      for (int i = 3; i >= 0; --i) v = (v << 8) | static_cast<uint8_t>(bytes[at + i]);
+      return v;
+    };
+    const auto put32 = [&](size_t at, uint32_t v) {
+      for (int i = 0; i < 4; ++i) bytes[at + i] = static_cast<char>((v >> (8 * i)) & 0xff);
+    };
+    const size_t eocd = bytes.rfind(std::string("PK\x05\x06", 4));
+    ASSERT_NE(eocd, std::string::npos);
+    const size_t central = get32(eocd + 16);  // first entry: member "a.npy"
+    ASSERT_EQ(get32(central), 0x02014b50u);
+    put32(central + 24, 0x0ffffff0u);              // uncompressed size, central directory
+    put32(get32(central + 42) + 22, 0x0ffffff0u);  // and local header
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    const NpzFile npz(path);
+    try {
+      npz.Read("a");
+      ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr(path + ": key 'a': the directory says the member has 268435440 bytes"));
+      EXPECT_THAT(e.what(), HasSubstr(deflate ? "deflate-compressed bytes can hold" : "stored bytes can hold"));
+    }
+    EXPECT_THAT(npz.Read("b").data, ElementsAre(-1, 0, 1));
+  }
+}
+
 // ---- SMPL ---------------------------------------------------------------------------------------
 
 TEST_F(SmplNpzTest, LoadsStoredSmplFile) {

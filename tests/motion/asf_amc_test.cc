@@ -202,5 +202,19 @@ TEST(AsfAmcTest, MalformedMotionsNameLineAndField) {
   EXPECT_THAT(AmcMessage(Replace(kAmc, ":DEGREES", ":RADIANS")), HasSubstr(":RADIANS, but the ASF says angle deg"));
 }
 
+// Found by fuzz/fuzz_asf_amc (fuzz/corpus/asf_amc/crash_*.asf_amc): a hierarchy line naming only an
+// unknown parent read the first child of an empty list (null dereference); the frame after frame
+// INT_MAX overflowed int. Both are now plain errors.
+TEST(AsfAmcTest, FuzzRegressionParentWithoutChildrenAndLastFrameNumber) {
+  EXPECT_THAT(AsfMessage(":root\n:bonedata\n:hierarchy\nbegin\nfoo\nend\n"),
+              HasSubstr("test.asf:5: hierarchy: unknown bone 'foo'"));
+  std::string t = Replace(kAsf, "femur tibia\n", "femur tibia\n    ghost\n");
+  EXPECT_THAT(AsfMessage(t), HasSubstr("test.asf:" + std::to_string(LineOf(t, "ghost")) + ": hierarchy: unknown bone 'ghost'"));
+  t = Replace(Replace(kAmc, "\n1\n", "\n2147483647\n"), "\n2\n", "\n2147483647\n");
+  EXPECT_THAT(AmcMessage(t), HasSubstr("test.amc:8: frame number 2147483647 after frame 2147483647 (expected 2147483648)"));
+  EXPECT_THAT(AmcMessage(Replace(kAmc, "\n2\n", "\n-2147483648\n")),
+              HasSubstr("frame number -2147483648 after frame 1 (expected 2)"));
+}
+
 }  // namespace
 }  // namespace bodyfit

@@ -113,5 +113,15 @@ TEST(DeepMimicTest, MalformedFilesNameTheField) {
   EXPECT_THAT(MotionMessage("{\"Loop\": \"wrap\"}"), HasSubstr("motion.txt: Frames: missing or not an array"));
 }
 
+// Found by fuzz/fuzz_deepmimic (fuzz/corpus/deepmimic/crash_number_overflow.txt): a number too large
+// for a double is nlohmann's out_of_range, not a parse_error, and escaped the readers.
+TEST(DeepMimicTest, FuzzRegressionNumberOverflowIsAnError) {
+  EXPECT_THAT(CharacterMessage("11664e11664"), HasSubstr("char.txt: not valid JSON"));
+  EXPECT_THAT(CharacterMessage(Replace(kCharacter, "\"AttachY\": 0.2", "\"AttachY\": 1e400")),
+              HasSubstr("char.txt: not valid JSON: [json.exception.out_of_range.406] number overflow"));
+  EXPECT_THAT(MotionMessage(Replace(kMotion, "[0.5, 0, 0.9", "[0.5, -1e999, 0.9")),
+              HasSubstr("motion.txt: not valid JSON"));
+}
+
 }  // namespace
 }  // namespace bodyfit

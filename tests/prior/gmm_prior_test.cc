@@ -7,8 +7,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <random>
 
+#include "bodyfit/core/error.h"
 #include "bodyfit/model/body_params.h"
 
 namespace bodyfit {
@@ -78,6 +80,29 @@ TEST(PoseGmm, FileRoundTripAndPriorResidual) {
     pose[i] += h;
     EXPECT_NEAR(grad[i], (cp - cm) / (2 * h), 1e-4 * (1 + std::abs(grad[i]))) << i;
   }
+}
+
+// Found while writing fuzz/fuzz_gmm and reproduced with it (fuzz/corpus/gmm/crash_*.json; its 240 s run
+// had not reached such a short input): json::value() threw nlohmann's type_error,
+// not bodyfit::Error, for a document that is not an object or a header field of another type.
+TEST(PoseGmm, FuzzRegressionMistypedHeaderIsAnError) {
+  const std::string path = (std::filesystem::temp_directory_path() / "bodyfit_gmm_fuzz_test.json").string();
+  for (const char* text : {"[1]", "1", "\"bodyfit-pose-gmm\"", R"({"format": 1})",
+                           R"({"format": "bodyfit-pose-gmm", "version": "1", "dims": 63})",
+                           R"({"format": "bodyfit-pose-gmm", "version": 1, "dims": null})"}) {
+    {
+      std::ofstream out(path);
+      out << text;
+    }
+    try {
+      ReadPoseGmm(path);
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": not a version-1 bodyfit-pose-gmm file"), std::string::npos)
+          << e.what();
+    }
+  }
+  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -24,6 +25,8 @@ constexpr size_t kMagicSize = 6;
 // Largest .npz member we decompress. The biggest SMPL-X member (posedirs, float64) is ~120 MB.
 constexpr uint64_t kMaxMemberBytes = uint64_t{4} << 30;
 constexpr uint64_t kInitialBuffer = uint64_t{256} << 20;
+// Deflate's largest possible expansion (a run of one byte: 258 bytes per ~2 bits); zlib's figure.
+constexpr uint64_t kMaxDeflateRatio = 1032;
 
 struct NpyHeader {
   std::string descr;
@@ -379,6 +382,7 @@ NpyArray ReadNpy(const std::string& path) { return ParseNpy(ReadFileToString(pat
 
 struct NpzFile::Impl {
   zip_t* archive = nullptr;
+  uint64_t file_size = 0;  // of the archive; 0 if unknown
   ~Impl() {
     if (archive != nullptr) zip_discard(archive);
   }
@@ -408,6 +412,9 @@ NpzFile::NpzFile(const std::string& path) : path_(path), impl_(std::make_unique<
         << path << ": not a .npz file (not a zip archive: " << ZipErrorText(code) << ")";
     BODYFIT_CHECK(false) << path << ": cannot open .npz archive (" << ZipErrorText(code) << ")";
   }
+  std::error_code size_error;
+  const uintmax_t file_size = std::filesystem::file_size(path, size_error);
+  if (!size_error) impl_->file_size = static_cast<uint64_t>(file_size);
   const zip_int64_t num_entries = zip_get_num_entries(impl_->archive, 0);
   BODYFIT_CHECK(num_entries >= 0) << path << ": cannot list the .npz archive";
   for (zip_int64_t i = 0; i < num_entries; ++i) {
@@ -444,6 +451,21 @@ NpyArray NpzFile::Read(const std::string& key) const {
   BODYFIT_CHECK(!size_known || stat.size <= kMaxMemberBytes)
       << source << ": member of " << stat.size << " bytes is larger than the supported "
       << kMaxMemberBytes << " bytes";
+
+  // What the member can really hold: its compressed bytes lie in the archive, and a stored member
+  // is those bytes, a deflated one at most kMaxDeflateRatio times them. A directory entry that
+  // announces more is rejected before anything is allocated for it (found with fuzz/fuzz_smpl_npz:
+  // a 3 KB file announcing a 256 MB member got a 256 MB buffer).
+  const bool stored = (stat.valid & ZIP_STAT_COMP_METHOD) != 0 && stat.comp_method == ZIP_CM_STORE;
+  const bool deflated = (stat.valid & ZIP_STAT_COMP_METHOD) != 0 && stat.comp_method == ZIP_CM_DEFLATE;
+  if (size_known && impl_->file_size > 0 && (stored || deflated)) {
+    uint64_t compressed = impl_->file_size;
+    if ((stat.valid & ZIP_STAT_COMP_SIZE) != 0) compressed = std::min<uint64_t>(compressed, stat.comp_size);
+    const uint64_t most = stored ? compressed : compressed * kMaxDeflateRatio;
+    BODYFIT_CHECK(stat.size <= most)
+        << source << ": the directory says the member has " << stat.size << " bytes, more than its "
+        << compressed << (stored ? " stored" : " deflate-compressed") << " bytes can hold";
+  }
 
   std::unique_ptr<zip_file_t, ZipFileCloser> file(zip_fopen_index(impl_->archive, index, 0));
   BODYFIT_CHECK(file != nullptr) << source << ": cannot open archive member ("

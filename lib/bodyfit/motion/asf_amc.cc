@@ -88,6 +88,7 @@ AsfSkeleton ParseAsf(std::string_view text, const std::string& source) {
   std::vector<RawBone> raw;
   std::map<std::string, std::vector<std::string>> children;  // hierarchy
   std::map<std::string, int> child_line;
+  std::map<std::string, int> parent_line;  // first hierarchy line of each parent (it may list no children)
   std::string root_axis_order = "XYZ";
   Eigen::Vector3d root_orientation = Eigen::Vector3d::Zero();
   bool have_root = false, have_bonedata = false, have_hierarchy = false;
@@ -199,6 +200,7 @@ AsfSkeleton ParseAsf(std::string_view text, const std::string& source) {
       }
       BODYFIT_CHECK(in_block) << At(source, line) << "hierarchy line outside begin/end";
       std::vector<std::string>& list = children[std::string(line.tokens[0])];
+      parent_line.emplace(std::string(line.tokens[0]), line.number);
       for (size_t i = 1; i < line.tokens.size(); ++i) {
         const std::string child(line.tokens[i]);
         BODYFIT_CHECK(child_line.count(child) == 0)
@@ -224,7 +226,8 @@ AsfSkeleton ParseAsf(std::string_view text, const std::string& source) {
     if (parent == "root") continue;
     bool known = false;
     for (const RawBone& b : raw) known |= b.bone.name == parent;
-    BODYFIT_CHECK(known) << source << ":" << child_line[list.front()] << ": hierarchy: unknown bone '" << parent << "'";
+    // `list` is empty for a line naming only the parent: report the parent's own line.
+    BODYFIT_CHECK(known) << source << ":" << parent_line[parent] << ": hierarchy: unknown bone '" << parent << "'";
   }
   std::vector<std::pair<std::string, int>> stack;  // (bone, parent index)
   const auto push_children = [&](const std::string& parent, int parent_index) {
@@ -298,9 +301,10 @@ AmcClip ParseAmc(std::string_view text, const std::string& source, const AsfSkel
     int number = 0;
     if (line.tokens.size() == 1 && internal::ParseInt(key, &number)) {
       finish_frame(line.number);
-      BODYFIT_CHECK(clip.num_frames == 0 || number == clip.frame_numbers.back() + 1)
-          << At(source, line) << "frame number " << number << " after frame " << clip.frame_numbers.back()
-          << " (expected " << clip.frame_numbers.back() + 1 << ")";
+      // In 64 bits: the frame after INT_MAX would overflow int.
+      const long long expected = clip.num_frames == 0 ? number : clip.frame_numbers.back() + 1LL;
+      BODYFIT_CHECK(number == expected) << At(source, line) << "frame number " << number << " after frame "
+                                        << clip.frame_numbers.back() << " (expected " << expected << ")";
       clip.frame_numbers.push_back(number);
       ++clip.num_frames;
       clip.values.resize(static_cast<size_t>(clip.num_frames) * n, 0.0);

@@ -16,8 +16,9 @@ using nlohmann::json;
 json ParseJson(std::string_view text, const std::string& source) {
   try {
     return json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    // nlohmann's message names line and column: "parse error at line 3, column 5: ...".
+  } catch (const json::exception& e) {
+    // nlohmann's message names line and column: "parse error at line 3, column 5: ...". Not only
+    // parse_error: a number too large for a double ("1e400") is an out_of_range (406).
     BODYFIT_CHECK(false) << source << ": not valid JSON: " << e.what();
   }
   return json();

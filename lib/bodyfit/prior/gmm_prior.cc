@@ -158,8 +158,14 @@ PoseGmm ReadPoseGmm(const std::string& path) {
   } catch (const std::exception& e) {
     BODYFIT_CHECK(false) << path << ": invalid JSON: " << e.what();
   }
-  BODYFIT_CHECK(j.value("format", "") == "bodyfit-pose-gmm" && j.value("version", 0) == 1 &&
-                j.value("dims", 0) == kGmmDims)
+  // Not json::value(): it throws nlohmann's type_error for a document that is not an object or a
+  // field of another type (found while writing fuzz/fuzz_gmm).
+  const auto field_is = [&](const char* key, const json& expected) {
+    const auto it = j.find(key);
+    return it != j.end() && *it == expected;
+  };
+  BODYFIT_CHECK(j.is_object() && field_is("format", "bodyfit-pose-gmm") && field_is("version", 1) &&
+                field_is("dims", kGmmDims))
       << path << ": not a version-1 bodyfit-pose-gmm file with 63 dims";
   PoseGmm g;
   try {
