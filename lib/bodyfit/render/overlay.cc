@@ -19,20 +19,52 @@ cv::Vec3f ToUnitColour(const cv::Scalar& bgr) {
 
 bool Fitted(const DrawnPerson& p) { return p.input != nullptr && p.result != nullptr && p.result->ok; }
 
-// Renders the meshes at `factor` x supersampling and returns the raster at full size: colour is
-// the covered-area average of the shaded colour (premultiplied by coverage), coverage in [0, 1],
-// and the id of each output pixel (nearest sample, -1 where empty).
+// Renders the meshes at `factor` x supersampling inside `roi` (output pixels) and returns that
+// part of the raster: colour is the covered-area average of the shaded colour (premultiplied by
+// coverage), coverage in [0, 1], and the id of each output pixel (nearest sample, -1 where empty).
+// Only the region the meshes can cover is rasterised, so memory follows the people, not the photo
+// (a 24 MP photo with one person: a few hundred MB less).
 struct Composited {
+  cv::Rect roi;      // in output pixels; colour/coverage/id are roi-sized (empty: nothing drawn)
   cv::Mat colour;    // CV_32FC3 premultiplied
   cv::Mat coverage;  // CV_32F
   cv::Mat id;        // CV_32S
 };
 
+// The image region the meshes project into, padded by `pad` px: the whole image when a vertex is
+// at or behind the near plane (its clipped triangles can reach anywhere).
+cv::Rect MeshRegion(const PinholeCamera& camera, int width, int height, const std::vector<RasterMesh>& meshes,
+                    const RasterOptions& raster_options, int pad) {
+  const cv::Rect image(0, 0, width, height);
+  double u0 = 1e300, v0 = 1e300, u1 = -1e300, v1 = -1e300;
+  for (const RasterMesh& m : meshes) {
+    const RowMatrixX3d& V = *m.vertices_in_cam;
+    for (Eigen::Index i = 0; i < V.rows(); ++i) {
+      const double z = V(i, 2);
+      if (!(z > raster_options.near_m)) return image;
+      const double u = camera.cx + camera.fx * V(i, 0) / z, v = camera.cy + camera.fy * V(i, 1) / z;
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    }
+  }
+  if (u1 < u0) return cv::Rect();
+  const double lo_x = std::max(u0 - pad, -1.0), hi_x = std::min(u1 + pad, width + 1.0);
+  const double lo_y = std::max(v0 - pad, -1.0), hi_y = std::min(v1 + pad, height + 1.0);
+  if (hi_x < lo_x || hi_y < lo_y) return cv::Rect();
+  const int x0 = static_cast<int>(std::floor(lo_x)), y0 = static_cast<int>(std::floor(lo_y));
+  const int x1 = static_cast<int>(std::ceil(hi_x)), y1 = static_cast<int>(std::ceil(hi_y));
+  return cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1) & image;
+}
+
 Composited RenderAt(const PinholeCamera& camera, int width, int height, const std::vector<RasterMesh>& meshes,
                     int factor, const RasterOptions& raster_options) {
-  const Raster r = RasterizeMeshes(ScaledCamera(camera, factor), factor * width, factor * height, meshes,
-                                   raster_options);
   Composited out;
+  out.roi = MeshRegion(camera, width, height, meshes, raster_options, /*pad=*/8);
+  if (out.roi.empty()) return out;
+  PinholeCamera scaled = ScaledCamera(camera, factor);
+  scaled.cx -= factor * out.roi.x;
+  scaled.cy -= factor * out.roi.y;
+  const int w = out.roi.width, h = out.roi.height;
+  const Raster r = RasterizeMeshes(scaled, factor * w, factor * h, meshes, raster_options);
   cv::Mat covered;
   cv::Mat(r.id >= 0).convertTo(covered, CV_32F, 1.0 / 255.0);
   if (factor == 1) {
@@ -41,20 +73,36 @@ Composited RenderAt(const PinholeCamera& camera, int width, int height, const st
     out.id = r.id;
     return out;
   }
-  cv::resize(r.colour, out.colour, cv::Size(width, height), 0, 0, cv::INTER_AREA);
-  cv::resize(covered, out.coverage, cv::Size(width, height), 0, 0, cv::INTER_AREA);
-  out.id = cv::Mat(height, width, CV_32S);
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) out.id.at<int>(y, x) = r.id.at<int>(factor * y + factor / 2, factor * x + factor / 2);
+  cv::resize(r.colour, out.colour, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  cv::resize(covered, out.coverage, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  out.id = cv::Mat(h, w, CV_32S);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) out.id.at<int>(y, x) = r.id.at<int>(factor * y + factor / 2, factor * x + factor / 2);
   return out;
+}
+
+// Blends the composited meshes into the canvas with opacity `a`.
+void Blend(const Composited& c, float a, cv::Mat* canvas) {
+  for (int y = 0; y < c.roi.height; ++y) {
+    cv::Vec3b* row = canvas->ptr<cv::Vec3b>(c.roi.y + y) + c.roi.x;
+    const cv::Vec3f* col = c.colour.ptr<cv::Vec3f>(y);
+    const float* cov = c.coverage.ptr<float>(y);
+    for (int x = 0; x < c.roi.width; ++x) {
+      if (cov[x] <= 0.0f) continue;
+      for (int ch = 0; ch < 3; ++ch)
+        row[x][ch] = cv::saturate_cast<uchar>(row[x][ch] * (1.0f - a * cov[x]) + 255.0f * a * col[x][ch]);
+    }
+  }
 }
 
 int Factor(const OverlayOptions& o, int width, int height) {
   return std::max(width, height) > 2000 ? 1 : std::clamp(o.supersample, 1, 4);
 }
 
-// Pixels on the boundary of each id region (4-neighbourhood), painted opaque.
-void DrawOutline(const cv::Mat& id, int thickness, const std::vector<cv::Scalar>& colours, cv::Mat* canvas) {
+// Pixels on the boundary of each id region (4-neighbourhood), painted opaque; `id` covers `roi`
+// of the canvas.
+void DrawOutline(const cv::Mat& id, const cv::Rect& roi, int thickness, const std::vector<cv::Scalar>& colours,
+                 cv::Mat* canvas) {
   for (int y = 0; y < id.rows; ++y)
     for (int x = 0; x < id.cols; ++x) {
       const int i = id.at<int>(y, x);
@@ -65,7 +113,7 @@ void DrawOutline(const cv::Mat& id, int thickness, const std::vector<cv::Scalar>
                id.at<int>(y, x + d) != i || id.at<int>(y - d, x) != i || id.at<int>(y + d, x) != i;
       if (!edge) continue;
       const cv::Scalar& c = colours[i];
-      canvas->at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(0.55 * c[0]), cv::saturate_cast<uchar>(0.55 * c[1]),
+      canvas->at<cv::Vec3b>(roi.y + y, roi.x + x) = cv::Vec3b(cv::saturate_cast<uchar>(0.55 * c[0]), cv::saturate_cast<uchar>(0.55 * c[1]),
                                               cv::saturate_cast<uchar>(0.55 * c[2]));
     }
 }
@@ -117,18 +165,9 @@ cv::Mat RenderOverlay(const cv::Mat& image, const BodyModel& model, const std::v
   const double scale = std::max(0.5, std::max(W, H) / 640.0);
   if (!raster_meshes.empty()) {
     const Composited c = RenderAt(camera, W, H, raster_meshes, Factor(options, W, H), options.raster);
-    const float a = static_cast<float>(std::clamp(options.mesh_opacity, 0.0, 1.0));
-    for (int y = 0; y < H; ++y) {
-      cv::Vec3b* row = canvas.ptr<cv::Vec3b>(y);
-      const cv::Vec3f* col = c.colour.ptr<cv::Vec3f>(y);
-      const float* cov = c.coverage.ptr<float>(y);
-      for (int x = 0; x < W; ++x) {
-        if (cov[x] <= 0.0f) continue;
-        for (int ch = 0; ch < 3; ++ch)
-          row[x][ch] = cv::saturate_cast<uchar>(row[x][ch] * (1.0f - a * cov[x]) + 255.0f * a * col[x][ch]);
-      }
-    }
-    if (options.outline) DrawOutline(c.id, std::max(1, static_cast<int>(std::lround(scale))), colours, &canvas);
+    Blend(c, static_cast<float>(std::clamp(options.mesh_opacity, 0.0, 1.0)), &canvas);
+    if (options.outline && !c.roi.empty())
+      DrawOutline(c.id, c.roi, std::max(1, static_cast<int>(std::lround(scale))), colours, &canvas);
   }
 
   const int thick = std::max(1, static_cast<int>(std::lround(scale)));
@@ -184,7 +223,12 @@ cv::Mat RenderSideView(const BodyModel& model, const std::vector<DrawnPerson>& p
     hi = hi.cwiseMax(meshes[i].colwise().maxCoeff().transpose());
   }
   if (!any) return cv::Mat();
-  const int W = std::max(photo.width, 1), H = std::max(photo.height, 1);
+  const int photo_w = std::max(photo.width, 1), photo_h = std::max(photo.height, 1);
+  const double shrink = std::min(1.0, options.side_view_max_size / static_cast<double>(std::max(photo_w, photo_h)));
+  const int W = std::max(1, static_cast<int>(std::lround(shrink * photo_w)));
+  const int H = std::max(1, static_cast<int>(std::lround(shrink * photo_h)));
+  photo.fx *= shrink;
+  photo.fy *= shrink;
 
   // Side camera: rows of side_from_cam are (e_z, e_y, -e_x); eye at centre + D e_x. A point
   // with rel = p - centre has side coordinates (rel_z, rel_y, D - rel_x). D is the smallest
@@ -241,16 +285,7 @@ cv::Mat RenderSideView(const BodyModel& model, const std::vector<DrawnPerson>& p
                 0.4 * scale, cv::Scalar(60, 60, 60), thick, cv::LINE_AA);
   }
 
-  const Composited c = RenderAt(side, W, H, raster_meshes, Factor(options, W, H), options.raster);
-  for (int y = 0; y < H; ++y) {
-    cv::Vec3b* row = canvas.ptr<cv::Vec3b>(y);
-    const cv::Vec3f* col = c.colour.ptr<cv::Vec3f>(y);
-    const float* cov = c.coverage.ptr<float>(y);
-    for (int x = 0; x < W; ++x) {
-      if (cov[x] <= 0.0f) continue;
-      for (int ch = 0; ch < 3; ++ch) row[x][ch] = cv::saturate_cast<uchar>(row[x][ch] * (1.0f - cov[x]) + 255.0f * col[x][ch]);
-    }
-  }
+  Blend(RenderAt(side, W, H, raster_meshes, Factor(options, W, H), options.raster), 1.0f, &canvas);
   if (std::min(W, H) >= 240)
     PutLabel(&canvas, "side view: photo camera to the left, depth to the right",
              cv::Point(static_cast<int>(8 * scale), static_cast<int>(18 * scale)), scale, cv::Scalar(255, 255, 255));

@@ -28,6 +28,8 @@ struct OverlayOptions {
   int supersample = 2;
   // Legend (one line per person with the mean error) in the top-left corner.
   bool legend = true;
+  // Longest side of the side view in pixels (smaller photos keep their size).
+  int side_view_max_size = 2000;
   RasterOptions raster;
 };
 
@@ -41,7 +43,8 @@ cv::Mat RenderOverlay(const cv::Mat& image, const BodyModel& model, const std::v
 // looking along the photo camera's -x axis (from the image's right-hand side) at the bodies'
 // centre, placed so that every body fits. The photo camera is off to the left; image right is
 // depth (camera-frame +z), with a depth axis in metres along the bottom. Opaque shading, grey
-// background, same size as the photo. Empty image if nobody was fitted.
+// background, the photo's size and aspect, at most OverlayOptions::side_view_max_size pixels on
+// its longer side (a diagnostic view needs no 24 MP). Empty image if nobody was fitted.
 cv::Mat RenderSideView(const BodyModel& model, const std::vector<DrawnPerson>& people,
                        const OverlayOptions& options = {});
 
