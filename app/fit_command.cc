@@ -67,6 +67,11 @@ void RegisterFitCommand(CLI::App* app, CommandRunner* runner) {
   cmd->add_option("--init", o->init_path, "Initial estimate (bodyfit/smplx JSON or an SMPL dump, see README)");
   cmd->add_option("--init-key", o->init_key, "Member of the --init JSON to read (e.g. spin_static_fit)");
   cmd->add_option("--init-weight", o->init_weight, "Weight of the soft anchor to --init")->capture_default_str();
+  cmd->add_option("--starts", o->starts,
+                  "Also fit from this many typical poses of the prior (GMM means); best energy wins. 0: faster, "
+                  "rest pose only")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
   cmd->add_option("--flip", o->flip, "Front/back test")->check(CLI::IsMember({"auto", "always", "never"}))->capture_default_str();
   cmd->add_option("--prior", o->prior,
                   "Pose prior: auto (gmm, else posendf, else l2: the best shipped), posendf (non-commercial "

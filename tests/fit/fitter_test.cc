@@ -105,6 +105,43 @@ TEST(FitterTest, FlipTestPicksTheBackForABackFacingPerson) {
   EXPECT_LT(r.mean_error_px, 2.0);
 }
 
+// A prior that offers one start pose (here: the truth's) and pulls weakly towards it.
+class OneStartPrior : public PosePrior {
+ public:
+  explicit OneStartPrior(std::vector<double> pose) : pose_(std::move(pose)) {}
+  std::string name() const override { return "one-start"; }
+  void AddResidualBlocks(ceres::Problem* problem, double* body_pose, double weight,
+                         std::vector<ceres::ResidualBlockId>* ids) const override {
+    l2_.AddResidualBlocks(problem, body_pose, 0.01 * weight, ids);
+  }
+  std::vector<std::vector<double>> StartPoses() const override { return {pose_}; }
+
+ private:
+  std::vector<double> pose_;
+  L2PosePrior l2_;
+};
+
+TEST(FitterTest, PriorStartsRunFromThePriorsPosesAndTheLowestEnergyWins) {
+  const BodyParams truth = Truth("walking", 30, 4.0);
+  FitOptions options;
+  options.flip = FlipMode::kNever;
+  options.pose_prior = std::make_shared<OneStartPrior>(std::vector<double>(truth.body_pose.begin(), truth.body_pose.end()));
+  options.prior_starts = 4;  // more than the prior offers: uses the one it has
+  const FitResult r = FitBody(Model(), MakeInput(truth), options);
+  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_EQ(r.attempts.size(), 2u);
+  EXPECT_EQ(r.attempts[0].start, "rest");
+  EXPECT_EQ(r.attempts[1].start, "prior pose 0");
+  EXPECT_DOUBLE_EQ(r.final_energy, std::min(r.attempts[0].final_energy, r.attempts[1].final_energy));
+  EXPECT_LT(r.mean_error_px, 1.0);
+
+  options.prior_starts = 0;
+  const FitResult one = FitBody(Model(), MakeInput(truth), options);
+  ASSERT_TRUE(one.ok);
+  ASSERT_EQ(one.attempts.size(), 1u);
+  EXPECT_DOUBLE_EQ(one.final_energy, r.attempts[0].final_energy);  // the rest start is the same fit
+}
+
 TEST(FitterTest, TooFewTorsoPointsIsReportedNotThrown) {
   FitInput input = MakeInput(Truth("rest", 0, 4.0));
   input.keypoints.col(2).setZero();

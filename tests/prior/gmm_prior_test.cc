@@ -27,6 +27,24 @@ std::vector<double> Samples(int n, uint64_t seed) {
   return x;
 }
 
+TEST(GmmPosePrior, StartPosesAreTheMeansHeaviestFirst) {
+  PoseGmm g;
+  g.weights = {0.2, 0.5, 0.3};
+  for (int k = 0; k < 3; ++k) {
+    g.means.push_back(Eigen::VectorXd::Constant(kGmmDims, 0.1 * (k + 1)));
+    g.covariances.push_back(Eigen::MatrixXd::Identity(kGmmDims, kGmmDims));
+  }
+  const GmmPosePrior prior(g);
+  const std::vector<std::vector<double>> starts = prior.StartPoses();
+  ASSERT_EQ(starts.size(), 3u);
+  const double expected[3] = {0.2, 0.3, 0.1};  // components 1, 2, 0
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_EQ(starts[i].size(), size_t(kBodyPoseSize));
+    for (int d = 0; d < kGmmDims; ++d) EXPECT_DOUBLE_EQ(starts[i][d], expected[i]);
+    for (int d = kGmmDims; d < kBodyPoseSize; ++d) EXPECT_EQ(starts[i][d], 0.0);  // hands at rest
+  }
+}
+
 TEST(PoseGmm, EmIncreasesTheLikelihood) {
   const std::vector<double> x = Samples(1500, 1);
   GmmFitOptions o;

@@ -239,6 +239,8 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   const Body25ModelPoints points = MakeBody25ModelPoints(model);
   BodyParams start;
   start.betas.assign(kNumBetas, 0.0);
+  if (input.init == nullptr && options.start_body_pose.size() == kBodyPoseSize)
+    std::copy(options.start_body_pose.begin(), options.start_body_pose.end(), start.body_pose.begin());
   if (input.init != nullptr) {
     start = *input.init;
     start.betas.resize(kNumBetas, 0.0);
@@ -272,7 +274,22 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   }
   std::vector<Attempt> attempts;
   attempts.push_back(RunAttempt(&runner, used_stages, first, first_name, t0, options.max_seconds));
-  const double err = MeanError(model, points, input, options, attempts[0].params, nullptr);
+  attempts.back().report.start = !input.init && !options.start_body_pose.empty() ? "given" : input.init ? "init" : "rest";
+  // More starts from the prior's typical poses (same camera and orientation); the lowest final
+  // energy wins and is the one the front/back test turns around.
+  size_t best_start = 0;
+  if (!input.init && options.prior_starts > 0) {
+    const std::vector<std::vector<double>> poses = prior.StartPoses();
+    for (int k = 0; k < options.prior_starts && k < static_cast<int>(poses.size()); ++k) {
+      if (poses[k].size() != kBodyPoseSize || SecondsSince(t0) >= options.max_seconds) break;
+      BodyParams s = first;
+      std::copy(poses[k].begin(), poses[k].end(), s.body_pose.begin());
+      attempts.push_back(RunAttempt(&runner, used_stages, s, first_name, t0, options.max_seconds));
+      attempts.back().report.start = "prior pose " + std::to_string(k);
+      if (attempts.back().report.final_energy < attempts[best_start].report.final_energy) best_start = attempts.size() - 1;
+    }
+  }
+  const double err = MeanError(model, points, input, options, attempts[best_start].params, nullptr);
   bool try_flip = options.flip == FlipMode::kAlways;
   std::string why;
   if (options.flip == FlipMode::kAuto && !input.init) {
@@ -284,21 +301,28 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
       why = "poor fit";
     }
   }
+  size_t best = best_start;
   if (try_flip) {
-    const BodyParams other = TurnAround(model, first);
+    // The winning start turned around: its start pose, the body's orientation turned by 180 deg.
+    BodyParams other = TurnAround(model, first);
+    if (best_start > 0) {
+      const std::vector<std::vector<double>> poses = prior.StartPoses();
+      const std::vector<double>& pose = poses[best_start - 1];
+      std::copy(pose.begin(), pose.end(), other.body_pose.begin());
+    }
     attempts.push_back(RunAttempt(&runner, used_stages, other, first_name == "front" ? "back" : "front", t0,
                                   options.max_seconds));
+    attempts.back().report.start = attempts[best_start].report.start;
+    if (attempts.back().report.final_energy < attempts[best].report.final_energy) best = attempts.size() - 1;
   }
-  size_t best = 0;
-  for (size_t a = 1; a < attempts.size(); ++a)
-    if (attempts[a].report.final_energy < attempts[best].report.final_energy) best = a;
   char buffer[200];
-  if (attempts.size() == 1) {
+  if (!try_flip) {
     std::snprintf(buffer, sizeof(buffer), "%s (flip test not needed)", first_name.c_str());
   } else {
+    const size_t loser = best == best_start ? attempts.size() - 1 : best_start;
     std::snprintf(buffer, sizeof(buffer), "%s won (%s): energy %.4g vs %.4g", attempts[best].report.orientation.c_str(),
                   why.empty() ? "forced" : why.c_str(), attempts[best].report.final_energy,
-                  attempts[1 - best].report.final_energy);
+                  attempts[loser].report.final_energy);
   }
   result.flip_decision = buffer;
   for (const Attempt& a : attempts) result.attempts.push_back(a.report);

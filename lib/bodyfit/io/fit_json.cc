@@ -53,7 +53,7 @@ nlohmann::json FitResultToJson(const FitResult& r, const FitInput& input, const 
   j["stages"] = stages;
   json attempts = json::array();
   for (const FitAttempt& a : r.attempts)
-    attempts.push_back({{"orientation", a.orientation}, {"final_energy", a.final_energy}});
+    attempts.push_back({{"orientation", a.orientation}, {"start", a.start}, {"final_energy", a.final_energy}});
   j["flip"] = {{"decision", r.flip_decision}, {"attempts", attempts}};
   j["initial_depth"] = r.initial_depth;
   j["time_s"] = r.seconds;

@@ -250,6 +250,20 @@ GmmPosePrior::GmmPosePrior(PoseGmm gmm, GmmPriorOptions options) : options_(opti
   data_ = d;
 }
 
+std::vector<std::vector<double>> GmmPosePrior::StartPoses() const {
+  const PoseGmm& g = *data_->gmm;
+  std::vector<int> order(g.num_components());
+  for (int k = 0; k < g.num_components(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return g.weights[a] > g.weights[b]; });
+  std::vector<std::vector<double>> out;
+  for (int k : order) {
+    std::vector<double> pose(kBodyPoseSize, 0.0);
+    for (int i = 0; i < kGmmDims; ++i) pose[i] = g.means[k](i);
+    out.push_back(std::move(pose));
+  }
+  return out;
+}
+
 void GmmPosePrior::AddResidualBlocks(ceres::Problem* problem, double* body_pose, double weight,
                                      std::vector<ceres::ResidualBlockId>* ids) const {
   if (!(weight > 0)) return;

@@ -67,6 +67,8 @@ class GmmPosePrior : public PosePrior {
   std::string name() const override { return "gmm"; }
   void AddResidualBlocks(ceres::Problem* problem, double* body_pose, double weight,
                          std::vector<ceres::ResidualBlockId>* ids) const override;
+  // The component means, heaviest component first (hands at rest).
+  std::vector<std::vector<double>> StartPoses() const override;
   const PoseGmm& gmm() const { return *data_->gmm; }
 
   struct Data {
