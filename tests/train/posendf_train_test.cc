@@ -68,7 +68,9 @@ TEST(NearestManifold, MatchesBruteForce) {
   double excess = 0;
   for (size_t i = 0; i < fast.size(); ++i) {
     EXPECT_GE(fast[i], brute[i] - 1e-6);
-    if (sigma[i] >= 0 && sigma[i] <= 0.3) EXPECT_NEAR(fast[i], brute[i], 1e-5) << i;  // near poses: exact
+    if (sigma[i] >= 0 && sigma[i] <= 0.3) {
+      EXPECT_NEAR(fast[i], brute[i], 1e-5) << i;  // near poses: exact
+    }
     same += std::abs(fast[i] - brute[i]) < 1e-5;
     excess += (fast[i] - brute[i]) / brute[i];
   }
@@ -149,6 +151,40 @@ TEST(Trainer, CheckpointResumesToTheSameState) {
   EXPECT_EQ(c.parameters(), b.parameters());
   steps(&c, 2);
   EXPECT_EQ(c.parameters(), a.parameters());  // bit-identical continuation (Adam moments restored)
+}
+
+TEST(Mining, ProjectsTowardsTheNetworksZeroSetAndLabelsWithTheTrueDistance) {
+  const PoseNdf net = PoseNdf::Random(SmallArch(), 4);
+  const std::vector<float> manifold = RandomPoses(200, 0.4, 5);
+  MiningOptions mo;
+  mo.samples = 60;
+  mo.max_steps = 10;
+  mo.seed = 6;
+  const MinedPoses mined = MineHardPoses(net, manifold, manifold, mo);
+  ASSERT_EQ(mined.poses.size(), size_t(mo.samples) * kPoseValues);
+  ASSERT_EQ(mined.targets.size(), size_t(mo.samples));
+  ASSERT_EQ(mined.f.size(), size_t(mo.samples));
+  const std::vector<float> brute = BruteForceDistances(manifold, mined.poses);
+  std::vector<double> in(mined.poses.begin(), mined.poses.end()), f(mo.samples);
+  net.EvaluateBatch(mo.samples, in.data(), f.data(), nullptr);
+  for (int i = 0; i < mo.samples; ++i) {
+    const float* q = mined.poses.data() + size_t(i) * kPoseValues;
+    for (int j = 0; j < kJoints; ++j) {
+      EXPECT_GE(q[4 * j], 0.f);  // canonical
+      double n2 = 0;
+      for (int c = 0; c < 4; ++c) n2 += q[4 * j + c] * q[4 * j + c];
+      EXPECT_NEAR(n2, 1.0, 1e-5);
+    }
+    EXPECT_GE(mined.targets[i], brute[i] - 1e-5) << i;  // never below the exact nearest distance
+    EXPECT_NEAR(mined.f[i], f[i], 1e-3) << i;           // f is the network's value at the returned pose
+  }
+  // The same starts without projection sit higher on f than the projected poses.
+  MiningOptions none = mo;
+  none.max_steps = 1;
+  const MinedPoses one = MineHardPoses(net, manifold, manifold, none);
+  double f_one = 0, f_many = 0;
+  for (int i = 0; i < mo.samples; ++i) f_one += one.f[i], f_many += mined.f[i];
+  EXPECT_LT(f_many, f_one);
 }
 
 TEST(Auc, Simple) {

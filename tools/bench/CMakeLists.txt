@@ -4,7 +4,7 @@ target_link_libraries(model_bench PRIVATE bodyfit_model benchmark::benchmark Cer
 target_compile_definitions(model_bench PRIVATE BODYFIT_ASSETS_DIR="${BODYFIT_ASSETS_DIR}")
 
 add_executable(fit_bench fit_bench.cc)
-target_link_libraries(fit_bench PRIVATE bodyfit_fit bodyfit_prior bodyfit_motion CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(fit_bench PRIVATE bodyfit_fit bodyfit_prior bodyfit_motion posendf_train CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(fit_bench PRIVATE
   BODYFIT_ASSETS_DIR="${BODYFIT_ASSETS_DIR}"
   BODYFIT_SHARED_DATA_DIR="${BODYFIT_SHARED_DATA_DIR}")

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <random>
 
 #include "bodyfit/core/error.h"
@@ -26,9 +27,11 @@
 #include "bodyfit/model/lbs.h"
 #include "bodyfit/model/pose_presets.h"
 #include "bodyfit/motion/pose_set.h"
+#include "bodyfit/prior/gmm_prior.h"
 #include "bodyfit/prior/named_prior.h"
 #include "bodyfit/prior/pose_ndf_input.h"
 #include "bodyfit/prior/pose_ndf_prior.h"
+#include "posendf_train.h"
 
 namespace bodyfit {
 namespace {
@@ -130,7 +133,13 @@ int RunBench(int argc, char** argv) {
   std::string poses_file, split = "test";
   int max_poses = 0;
   double prior_scale = 0;
-  app.add_option("--prior", prior)->check(CLI::IsMember({"l2", "none", "posendf", "posendf-open", "gmm"}));
+  app.add_option("--prior", prior)->check(CLI::IsMember({"l2", "none", "posendf", "posendf-open", "gmm", "gmm+posendf"}));
+  double mix = 1.0;
+  app.add_option("--mix", mix, "gmm+posendf: Pose-NDF weight scale relative to its own default");
+  std::vector<double> prior_weights;
+  app.add_option("--prior-weights", prior_weights, "Pose-prior weight of each annealed stage (overrides)");
+  int prior_starts = -1;
+  app.add_option("--prior-starts", prior_starts, "FitOptions::prior_starts (default: the library's)");
   app.add_option("--prior-file", prior_file, "Weights for --prior posendf/posendf-open/gmm (default: the shipped ones)");
   app.add_option("--prior-scale", prior_scale,
                  "weight_scale of the Pose-NDF or GMM prior (default: PoseNdfPriorOptions / GmmPriorOptions)");
@@ -142,6 +151,8 @@ int RunBench(int argc, char** argv) {
   app.add_option("--conditions", conditions)->check(CLI::IsMember({"quick", "full"}));
   app.add_option("--json", json_out, "Also write the table as JSON");
   app.add_flag("--verbose", verbose, "One line per fit");
+  bool diag = false;
+  app.add_flag("--diag", diag, "Also report the shipped priors' values at the fit and at the truth (Pose-NDF f, GMM -log p)");
   app.add_option("--write-batch", batch_dir,
                  "Instead of fitting: write --batch-items synthetic OpenPose files and a list.txt for "
                  "`bodyfit fit --list DIR/list.txt --image-size 1000x1000` (batch benchmark)");
@@ -160,12 +171,64 @@ int RunBench(int argc, char** argv) {
   prior_options.file = prior_file;
   prior_options.weight_scale = prior_scale;
   if (ndf_l2 >= 0) prior_options.posendf_l2 = ndf_l2;
-  options.pose_prior = LoadNamedPosePrior(prior, prior_options).prior;
+  if (prior == "gmm+posendf") {
+    // The shipped GMM, plus Pose-NDF (--prior-file, --prior-scale, --posendf-l2 apply to it) x --mix.
+    std::vector<SumPosePrior::Member> members = {{LoadNamedPosePrior("gmm").prior, 1.0},
+                                                 {LoadNamedPosePrior("posendf", prior_options).prior, mix}};
+    options.pose_prior = std::make_shared<SumPosePrior>(members, prior);
+  } else {
+    options.pose_prior = LoadNamedPosePrior(prior, prior_options).prior;
+  }
+  if (prior_starts >= 0) options.prior_starts = prior_starts;
+  for (size_t i = 0; i + 1 < options.stages.size() && i < prior_weights.size(); ++i)
+    options.stages[i + 1].pose_prior_weight = prior_weights[i];
   for (FitStage& s : options.stages) {
     s.pose_prior_weight *= prior == "none" ? 0.0 : pose_scale;
     s.shape_weight *= shape_scale;
     s.bending_weight *= bend_scale;
   }
+
+  // Diagnostics: the shipped Pose-NDF and GMM evaluated at the fitted and the true body pose.
+  std::shared_ptr<const PoseNdfPrior> diag_ndf;
+  std::shared_ptr<const GmmPosePrior> diag_gmm;
+  if (diag) {
+    diag_ndf = LoadPoseNdfPrior(DefaultPoseNdfPath());
+    diag_gmm = LoadGmmPosePrior(DefaultGmmPath());
+  }
+  auto ndf_value = [&](const std::array<double, kBodyPoseSize>& body_pose) {
+    const PoseNdf& net = *diag_ndf->network();
+    std::vector<double> in(net.input_size());
+    NdfInputFromBodyQuaternions(net.architecture(), BodyPoseToQuaternions(body_pose.data()), in.data());
+    return net.Evaluate(in.data(), nullptr);
+  };
+  // The true distance (paper Eq. 2) of a fitted pose to the nearest of 60,000 train poses.
+  std::vector<float> train_manifold;
+  if (diag && !poses_file.empty()) {
+    const PoseSet set = LoadPoseSet(poses_file);
+    std::vector<int> idx;
+    for (size_t i = 0; i < set.poses.size(); ++i)
+      if (set.poses[i].split == Split::kTrain) idx.push_back(static_cast<int>(i));
+    std::mt19937_64 rng(3);
+    std::shuffle(idx.begin(), idx.end(), rng);
+    idx.resize(std::min<size_t>(idx.size(), 60000));
+    for (int i : idx) {
+      float q[train::kPoseValues];
+      for (int j = 0; j < train::kJoints; ++j)
+        for (int c = 0; c < 4; ++c) q[4 * j + c] = set.poses[i].quaternions_wxyz[j + 1][c];
+      train::CanonicalizePose(q);
+      train_manifold.insert(train_manifold.end(), q, q + train::kPoseValues);
+    }
+  }
+  auto canonical = [](const std::array<double, kBodyPoseSize>& body_pose, std::vector<float>* out) {
+    const BodyQuaternions bq = BodyPoseToQuaternions(body_pose.data());
+    float q[train::kPoseValues];
+    for (int c = 0; c < train::kPoseValues; ++c) q[c] = static_cast<float>(bq[c]);
+    train::CanonicalizePose(q);
+    out->insert(out->end(), q, q + train::kPoseValues);
+  };
+  auto gmm_nll = [&](const std::array<double, kBodyPoseSize>& body_pose) {
+    return -diag_gmm->gmm().LogLikelihood(body_pose.data());
+  };
 
   struct Condition {
     std::string name;
@@ -215,7 +278,8 @@ int RunBench(int argc, char** argv) {
     std::mt19937_64 rng(seed);
     std::normal_distribution<double> normal(0.0, 1.0);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
-    std::vector<double> pa, mp, err2d, times;
+    std::vector<double> pa, mp, err2d, times, ndf_fit, ndf_gt, gmm_fit, gmm_gt;
+    std::vector<float> fitted_q, truth_q;
     int flips = 0;
     for (const NamedPose& pose : poses) {
       for (int s = 0; s < shapes; ++s) {
@@ -241,7 +305,16 @@ int RunBench(int argc, char** argv) {
         mp.push_back(1e3 * Mpjpe(r.joints_in_cam, gt_joints));
         err2d.push_back(r.mean_error_px);
         times.push_back(1e3 * r.seconds);
-        flips += r.attempts.size() > 1;
+        flips += std::any_of(r.attempts.begin(), r.attempts.end(),
+                             [&](const FitAttempt& a) { return a.orientation != r.attempts[0].orientation; });
+        if (diag) {
+          ndf_fit.push_back(ndf_value(r.params.body_pose));
+          ndf_gt.push_back(ndf_value(truth.body_pose));
+          gmm_fit.push_back(gmm_nll(r.params.body_pose));
+          gmm_gt.push_back(gmm_nll(truth.body_pose));
+          canonical(r.params.body_pose, &fitted_q);
+          canonical(truth.body_pose, &truth_q);
+        }
         if (verbose)
           std::printf("  %-28s %-10s PA %.0f mm  MPJPE %.0f mm  2D %.2f px  depth %.2f/%.2f m  %s\n", pose.name.c_str(),
                       cond.name.c_str(), pa.back(), mp.back(), r.mean_error_px, r.params.transl[2], truth.transl[2],
@@ -250,6 +323,31 @@ int RunBench(int argc, char** argv) {
     }
     std::printf("| %s | %.1f | %.1f | %.2f | %.1f | %.1f | %d/%zu |\n", cond.name.c_str(), Mean(pa), Mean(mp),
                 Mean(err2d), Percentile(times, 0.5), Percentile(times, 0.9), flips, times.size());
+    if (diag)
+      std::printf("|   diag | NDF f fit %.3f (median %.3f) truth %.3f (median %.3f) | GMM -log p fit %.1f truth %.1f |\n",
+                  Mean(ndf_fit), Percentile(ndf_fit, 0.5), Mean(ndf_gt), Percentile(ndf_gt, 0.5), Mean(gmm_fit),
+                  Mean(gmm_gt));
+    if (diag && !train_manifold.empty()) {
+      std::vector<int> nearest;
+      const std::vector<float> df = train::NearestManifoldDistances(train_manifold, fitted_q, 8, nullptr, &nearest);
+      // Which joints are off: mean angle (deg) between each fitted joint and the nearest train pose's.
+      std::printf("|   diag | joint angle to the nearest train pose, deg:");
+      for (int j = 0; j < train::kJoints; ++j) {
+        double sum = 0;
+        for (size_t i = 0; i < nearest.size(); ++i) {
+          const float* a = fitted_q.data() + i * train::kPoseValues + 4 * j;
+          const float* b = train_manifold.data() + size_t(nearest[i]) * train::kPoseValues + 4 * j;
+          const double dot = std::abs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]);
+          sum += 2.0 * std::acos(std::min(1.0, dot)) * 180.0 / M_PI;
+        }
+        std::printf(" %d:%.0f", j + 1, sum / nearest.size());
+      }
+      std::printf(" |\n");
+      const std::vector<float> dt = train::NearestManifoldDistances(train_manifold, truth_q, 8);
+      std::vector<double> a(df.begin(), df.end()), b(dt.begin(), dt.end());
+      std::printf("|   diag | true distance to train poses: fit %.3f (median %.3f) truth %.3f (median %.3f) |\n", Mean(a),
+                  Percentile(a, 0.5), Mean(b), Percentile(b, 0.5));
+    }
     table.push_back({{"condition", cond.name}, {"pa_mpjpe_mm", Mean(pa)}, {"mpjpe_mm", Mean(mp)},
                      {"error_2d_px", Mean(err2d)}, {"error_2d_px_max", Percentile(err2d, 1.0)},
                      {"time_median_ms", Percentile(times, 0.5)}, {"time_p90_ms", Percentile(times, 0.9)},

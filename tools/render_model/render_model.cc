@@ -1,8 +1,12 @@
 // SPDX-License-Identifier: MIT
 // Renders a body model in a grid of named poses (front and side view) into one PNG, for looking
-// at a model: `render_model [--model FILE] [--betas b0,b1,...] --out grid.png`.
+// at a model: `render_model [--model FILE] [--betas b0,b1,...] --out grid.png`. With
+// `--poses FILE.json` (the output of `bodyfit sample`, axis-angle-23) it renders those poses
+// instead, one three-quarter view per pose, `--columns` per row, labelled with their f.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "bodyfit/geometry/rotation.h"
@@ -58,9 +62,43 @@ int main(int argc, char** argv) {
   app.add_option("--model", model_path);
   app.add_option("--betas", betas)->delimiter(',');
   app.add_option("--out", out)->required();
+  std::string poses_path;
+  int columns = 5;
+  app.add_option("--poses", poses_path, "bodyfit-poses JSON (bodyfit sample --out-format axis-angle-23)");
+  app.add_option("--columns", columns)->check(CLI::Range(1, 50));
+  double scale = 1.0;
+  app.add_option("--scale", scale, "Resize the picture by this factor before writing")->check(CLI::Range(0.1, 1.0));
   CLI11_PARSE(app, argc, argv);
   try {
     const bodyfit::BodyModel model = bodyfit::LoadBodyModel(model_path);
+    if (!poses_path.empty()) {
+      std::ifstream in(poses_path);
+      if (!in) throw std::runtime_error(poses_path + ": cannot open");
+      const nlohmann::json j = nlohmann::json::parse(in);
+      if (j.value("format", "") != "bodyfit-poses" || j.value("rotation", "") != "axis_angle")
+        throw std::runtime_error(poses_path + ": not a bodyfit-poses axis-angle file");
+      const auto& poses = j.at("poses");
+      const int n = static_cast<int>(poses.size());
+      if (n == 0) throw std::runtime_error(poses_path + ": no poses");
+      const int rows = (n + columns - 1) / columns;
+      cv::Mat grid(rows * bodyfit::kCellH, std::min(n, columns) * bodyfit::kCellW, CV_8UC3, cv::Scalar(245, 245, 245));
+      for (int i = 0; i < n; ++i) {
+        bodyfit::BodyParams p;
+        if (!betas.empty()) p.betas = betas;
+        if (poses[i].size() != 23) throw std::runtime_error(poses_path + ": pose " + std::to_string(i) + " is not 23 x 3");
+        for (int jj = 0; jj < 23; ++jj)
+          for (int c = 0; c < 3; ++c) p.body_pose[3 * jj + c] = poses[i][jj][c].get<double>();
+        char label[64];
+        std::snprintf(label, sizeof(label), "sample %d  f=%.4f", i, j.contains("distance") ? j["distance"][i].get<double>() : 0.0);
+        const cv::Mat cell = bodyfit::RenderCell(model, p, -M_PI / 5, label);
+        cell.copyTo(grid(cv::Rect((i % columns) * bodyfit::kCellW, (i / columns) * bodyfit::kCellH, bodyfit::kCellW,
+                                  bodyfit::kCellH)));
+      }
+      if (scale < 1.0) cv::resize(grid, grid, cv::Size(), scale, scale, cv::INTER_AREA);
+      bodyfit::WritePng(out, grid);
+      std::printf("wrote %s (%d poses)\n", out.c_str(), n);
+      return 0;
+    }
     const std::vector<std::string> poses = bodyfit::PresetPoseNames();
     cv::Mat grid(2 * bodyfit::kCellH, static_cast<int>(poses.size()) * bodyfit::kCellW, CV_8UC3);
     for (size_t i = 0; i < poses.size(); ++i) {

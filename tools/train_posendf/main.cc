@@ -5,6 +5,7 @@
 //       --work build/train_open [--epochs 30] [--resume] ...
 //   train_posendf eval --prior F.bpn --poses SET.bps [--split test] [--json OUT]
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -113,6 +114,11 @@ int Train(int argc, char** argv) {
   app.add_option("--data-name", data_name, "Provenance: what the data is");
   app.add_option("--license", license, "Provenance: licence of the weights");
   app.add_flag("--resume", resume, "Continue from WORK/checkpoint.bin");
+  std::vector<int> mine_after;
+  MiningOptions mining;
+  app.add_option("--mine-after", mine_after, "Before these epochs (0-based), add hard poses mined with the current network");
+  app.add_option("--mine-samples", mining.samples, "Hard poses per mining round");
+  app.add_option("--mine-steps", mining.max_steps, "Projection steps of a mined pose: 1 .. this many");
   app.parse(argc, argv);
 
   std::filesystem::create_directories(work);
@@ -163,17 +169,47 @@ int Train(int argc, char** argv) {
   std::ofstream log(work + "/log.tsv", std::ios::app);
   if (trainer.epoch() == 0) log << "epoch\tstep\tlr\ttrain_loss\ttrain_l1\ttrain_clean\tval_loss\tval_l1\tval_clean\tseconds\n";
 
+  // Hard-pose mining rounds (MineHardPoses): WORK/mined_<epoch>.bin, reloaded on --resume.
+  std::vector<float> mining_manifold;
+  auto mined_path = [&](int e) { return work + "/mined_" + std::to_string(e) + ".bin"; };
+  auto add_mined = [&](int e) {
+    std::vector<float> mp, mt, mf;
+    if (!ReadFloats(mined_path(e), {&mp, &mt, &mf}) || mp.size() != mt.size() * kPoseValues) {
+      if (mining_manifold.empty()) mining_manifold = SplitPoses(set, Split::kTrain, manifold_max, seed + 2);
+      MiningOptions mo = mining;
+      mo.seed = seed * 7919 + e;
+      mo.k = k;
+      const double tm = Now();
+      MinedPoses mined = MineHardPoses(trainer.ToNetwork("{}"), mining_manifold, train_clean, mo);
+      mp = std::move(mined.poses), mt = std::move(mined.targets), mf = std::move(mined.f);
+      WriteFloats(mined_path(e), {&mp, &mt, &mf});
+      double fm = 0, tmn = 0, under = 0;
+      for (size_t i = 0; i < mt.size(); ++i) fm += mf[i], tmn += mt[i], under += mf[i] < 0.5 * mt[i];
+      std::printf("train_posendf: mined %zu hard poses before epoch %d: network f mean %.3f, true distance mean %.3f, "
+                  "%.0f %% under half their distance (%.1f s)\n",
+                  mt.size(), e + 1, fm / mt.size(), tmn / mt.size(), 100.0 * under / mt.size(), Now() - tm);
+      std::fflush(stdout);
+    }
+    noisy.insert(noisy.end(), mp.begin(), mp.end());
+    target.insert(target.end(), mt.begin(), mt.end());
+    sigma.insert(sigma.end(), mt.size(), -2.f);
+  };
+  for (int e : mine_after)
+    if (e < trainer.epoch()) add_mined(e);
+
   LossOptions lo;
   lo.clean_weight = clean_weight;
   std::vector<float> grad, bn(size_t(batch) * kPoseValues), bt(batch), bc(size_t(clean_batch) * kPoseValues);
   const double t_train = Now();
   double best_val = 1e30;
-  const int steps_per_epoch = samples / batch;
   while (trainer.epoch() < epochs) {
     const int e = trainer.epoch();
+    if (std::find(mine_after.begin(), mine_after.end(), e) != mine_after.end()) add_mined(e);
+    const int pool = static_cast<int>(target.size());
+    const int steps_per_epoch = pool / batch;
     const double rate = lr_min + 0.5 * (lr - lr_min) * (1 + std::cos(M_PI * e / epochs));
     std::mt19937_64 rng(seed * 1000003 + e);
-    std::vector<int> order(samples);
+    std::vector<int> order(pool);
     std::iota(order.begin(), order.end(), 0);
     std::shuffle(order.begin(), order.end(), rng);
     std::uniform_int_distribution<int> pick(0, n_train - 1);
@@ -227,6 +263,9 @@ int Train(int argc, char** argv) {
   prov["distance"] = "paper Eq. 2, sqrt(sum_i w_i/2 arccos(|q_i.q'_i|)^2), w_i = 1, to the nearest of up to " +
                      std::to_string(manifold_max) + " train poses (top-" + std::to_string(k) + " by dot product, exact re-rank)";
   prov["noise_sigmas_rad"] = noise.sigmas;
+  if (!mine_after.empty())
+    prov["hard_pose_mining"] = {{"before_epochs", mine_after}, {"samples_per_round", mining.samples},
+                                {"max_steps", mining.max_steps}, {"sigma_rad", {mining.min_sigma, mining.max_sigma}}};
   prov["uniform_fraction"] = noise.uniform_fraction;
   prov["hyperparameters"] = {{"epochs", trainer.epoch()}, {"batch", batch}, {"clean_batch", clean_batch},
                              {"samples", samples}, {"lr", lr}, {"lr_min", lr_min}, {"clean_weight", clean_weight},
@@ -362,6 +401,25 @@ int Eval(int argc, char** argv) {
   std::printf("samples: %d, converged %d, APD (mean joint angle between pairs) %.2f deg (test poses: %.2f deg), "
               "mean distance to the nearest train pose %.4f\n",
               samples, conv, apd / pairs, apd_test / pairs_t, dnm / samples);
+  // False zeros: poses a descent on f reaches (MineHardPoses from fit-like starts, seed 99, which
+  // no training round uses) whose true distance is far above f.
+  {
+    MiningOptions mo;
+    mo.samples = 3000;
+    mo.seed = 99;
+    const MinedPoses mined = MineHardPoses(net, train, clean, mo);
+    double fm = 0, dm = 0, under = 0, l1 = 0;
+    for (size_t i = 0; i < mined.f.size(); ++i) {
+      fm += mined.f[i], dm += mined.targets[i], l1 += std::abs(mined.f[i] - mined.targets[i]);
+      under += mined.f[i] < 0.5 * mined.targets[i];
+    }
+    const double m = mined.f.size();
+    out["descent_poses"] = {{"n", m}, {"f_mean", fm / m}, {"true_distance_mean", dm / m}, {"abs_error_mean", l1 / m},
+                            {"share_f_below_half_distance", under / m}};
+    std::printf("descent poses (false zeros): %d, f mean %.4f, true distance mean %.4f, |f - d| mean %.4f, "
+                "%.1f %% with f < half the true distance\n",
+                static_cast<int>(m), fm / m, dm / m, l1 / m, 100.0 * under / m);
+  }
   if (!json_out.empty()) std::ofstream(json_out) << out.dump(2) << "\n";
   return 0;
 }

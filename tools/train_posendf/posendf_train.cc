@@ -12,6 +12,7 @@
 
 #include "bodyfit/core/error.h"
 #include "bodyfit/prior/pose_ndf_io.h"
+#include "bodyfit/prior/pose_projection.h"
 
 namespace bodyfit::train {
 
@@ -173,6 +174,70 @@ std::vector<float> MakeNoisyPoses(const std::vector<float>& clean, int n, const 
       if (sigma) (*sigma)[i] = static_cast<float>(s);
     }
   }
+  return out;
+}
+
+MinedPoses MineHardPoses(const PoseNdf& net, const std::vector<float>& manifold, const std::vector<float>& clean,
+                         const MiningOptions& options) {
+  BODYFIT_CHECK(net.input_size() == kPoseValues) << "mining: the network must see the 21 body joints";
+  BODYFIT_CHECK(options.samples >= 0 && options.max_steps >= 1) << "mining: bad options";
+  const int m = static_cast<int>(clean.size() / kPoseValues);
+  BODYFIT_CHECK(m > 0) << "mining: no clean poses";
+  std::mt19937_64 rng(options.seed);
+  std::uniform_int_distribution<int> pick(0, m - 1);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const int n = options.samples;
+  std::vector<float> start(size_t(n) * kPoseValues);
+  const std::vector<float> rest = [] {
+    std::vector<float> r(kPoseValues, 0.f);
+    for (int j = 0; j < kJoints; ++j) r[4 * j] = 1.f;
+    return r;
+  }();
+  for (int i = 0; i < n; ++i) {
+    float* o = start.data() + size_t(i) * kPoseValues;
+    const double sigma = options.min_sigma + (options.max_sigma - options.min_sigma) * unit(rng);
+    switch (i % 3) {
+      case 0:
+        for (int c = 0; c < kPoseValues; ++c) o[c] = static_cast<float>(normal(rng));
+        CanonicalizePose(o);
+        break;
+      case 1:
+        PerturbPose(clean.data() + size_t(pick(rng)) * kPoseValues, sigma, &rng, o);
+        break;
+      default:
+        PerturbPose(rest.data(), sigma, &rng, o);
+        break;
+    }
+  }
+  // Project in groups that stop after 1 .. max_steps steps.
+  std::vector<double> q(start.begin(), start.end());
+  std::vector<int> steps(n);
+  for (int i = 0; i < n; ++i) steps[i] = 1 + static_cast<int>(unit(rng) * options.max_steps) % options.max_steps;
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return steps[a] < steps[b]; });
+  MinedPoses out;
+  out.poses.resize(size_t(n) * kPoseValues);
+  out.f.resize(n);
+  for (int begin = 0; begin < n;) {
+    int end = begin;
+    while (end < n && steps[order[end]] == steps[order[begin]]) ++end;
+    std::vector<double> group(size_t(end - begin) * kPoseValues);
+    for (int g = begin; g < end; ++g)
+      std::copy_n(q.data() + size_t(order[g]) * kPoseValues, kPoseValues, group.data() + size_t(g - begin) * kPoseValues);
+    ProjectionOptions po;
+    po.max_steps = steps[order[begin]];
+    const std::vector<ProjectionResult> res = ProjectPoses(net, end - begin, group.data(), po);
+    for (int g = begin; g < end; ++g) {
+      float* o = out.poses.data() + size_t(order[g]) * kPoseValues;
+      for (int c = 0; c < kPoseValues; ++c) o[c] = static_cast<float>(group[size_t(g - begin) * kPoseValues + c]);
+      CanonicalizePose(o);
+      out.f[order[g]] = static_cast<float>(res[g - begin].distance);
+    }
+    begin = end;
+  }
+  out.targets = NearestManifoldDistances(manifold, out.poses, options.k);
   return out;
 }
 

@@ -57,6 +57,29 @@ std::vector<float> MakeNoisyPoses(const std::vector<float>& clean, int n, const 
 // One pose perturbed with sigma (rad) per axis-angle component (canonical output).
 void PerturbPose(const float* clean, double sigma, std::mt19937_64* rng, float* out);
 
+// Hard examples ("mining"): poses where the network says "plausible" but the data disagrees. A fit
+// drives f down from wherever it starts and finds such false zeros (measured: fits with the first
+// trained prior ended at f = 0.004 while their true distance to the training poses was 1.27;
+// fitted with the GMM: 0.19, the test poses themselves: 0.18). Mining runs the same descent,
+// Pose-NDF projection, from fit-like starts (a third uniformly random rotations, a third train
+// poses and a third the rest pose, each perturbed with sigma ~ U[min_sigma, max_sigma] rad),
+// stopping after a random number of steps in [1, max_steps] so the whole descent path is covered,
+// and labels the result with its true distance to `manifold` (NearestManifoldDistances).
+struct MiningOptions {
+  int samples = 40000;
+  int max_steps = 40;
+  double min_sigma = 0.3, max_sigma = 1.0;
+  int k = 8;  // nearest-neighbour candidates (NearestManifoldDistances)
+  uint64_t seed = 1;
+};
+struct MinedPoses {
+  std::vector<float> poses;    // samples x kPoseValues, canonical
+  std::vector<float> targets;  // true distance to the manifold
+  std::vector<float> f;        // the network's value at the pose
+};
+MinedPoses MineHardPoses(const PoseNdf& net, const std::vector<float>& manifold, const std::vector<float>& clean,
+                         const MiningOptions& options);
+
 struct LossOptions {
   double clean_weight = 1.0;  // weight of mean f on clean poses
 };
