@@ -136,6 +136,9 @@ int RunBench(int argc, char** argv) {
   app.add_option("--prior", prior)->check(CLI::IsMember({"l2", "none", "posendf", "posendf-open", "gmm", "gmm+posendf"}));
   double mix = 1.0;
   app.add_option("--mix", mix, "gmm+posendf: Pose-NDF weight scale relative to its own default");
+  double gmm_scale = 1.0;
+  app.add_option("--gmm-scale", gmm_scale,
+                 "gmm+posendf: the GMM's weight (0: Pose-NDF alone, started from the GMM's means too)");
   std::vector<double> prior_weights;
   app.add_option("--prior-weights", prior_weights, "Pose-prior weight of each annealed stage (overrides)");
   int prior_starts = -1;
@@ -173,7 +176,7 @@ int RunBench(int argc, char** argv) {
   if (ndf_l2 >= 0) prior_options.posendf_l2 = ndf_l2;
   if (prior == "gmm+posendf") {
     // The shipped GMM, plus Pose-NDF (--prior-file, --prior-scale, --posendf-l2 apply to it) x --mix.
-    std::vector<SumPosePrior::Member> members = {{LoadNamedPosePrior("gmm").prior, 1.0},
+    std::vector<SumPosePrior::Member> members = {{LoadNamedPosePrior("gmm").prior, gmm_scale},
                                                  {LoadNamedPosePrior("posendf", prior_options).prior, mix}};
     options.pose_prior = std::make_shared<SumPosePrior>(members, prior);
   } else {
