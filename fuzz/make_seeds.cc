@@ -17,36 +17,13 @@
 #include "bodyfit/core/file.h"
 #include "bodyfit/model/body_model_io.h"
 #include "bodyfit/prior/pose_ndf_io.h"
+#include "testing/npz_writer.h"
 #include "testing/synthetic_model.h"
 #include "prior/test_networks.h"
 
 namespace {
 
-// ---- .npy / .npz, as numpy.save / numpy.savez(_compressed) write them (cf. tests/model) --------
-
-std::string ShapeText(const std::vector<size_t>& shape) {
-  std::ostringstream out;
-  out << '(';
-  for (size_t i = 0; i < shape.size(); ++i) out << (i ? ", " : "") << shape[i];
-  if (shape.size() == 1) out << ',';
-  out << ')';
-  return out.str();
-}
-
-// .npy version 1.0 (header padded to 64 bytes) with the raw data bytes.
-std::string NpyRaw(const std::string& descr, const std::vector<size_t>& shape, const std::string& data,
-                   bool fortran = false) {
-  std::string header = "{'descr': '" + descr + "', 'fortran_order': " + (fortran ? "True" : "False") +
-                       ", 'shape': " + ShapeText(shape) + ", }";
-  const size_t unpadded = 10 + header.size() + 1;
-  header.append((64 - unpadded % 64) % 64, ' ');
-  header += '\n';
-  std::string out = "\x93NUMPY\x01";
-  out += '\0';
-  out += static_cast<char>(header.size() & 0xff);
-  out += static_cast<char>(header.size() >> 8);
-  return out + header + data;
-}
+// ---- .npy / .npz seeds (writers: tests/testing/npz_writer.h) -----------------------------------
 
 // The bytes of `values`; a little-endian host is assumed (x86-64, arm64), as in tests/model.
 template <typename T>
@@ -56,33 +33,10 @@ std::string Raw(const std::vector<T>& values) {
   return data;
 }
 
-template <typename T>
-std::string Npy(const std::string& descr, const std::vector<size_t>& shape, const std::vector<T>& values) {
-  return NpyRaw(descr, shape, Raw(values));
-}
-
-using Members = std::vector<std::pair<std::string, std::string>>;  // member name -> .npy bytes
-
-void WriteNpz(const std::string& path, const Members& members, bool deflate) {
-  int code = 0;
-  zip_t* archive = zip_open(path.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code);
-  if (archive == nullptr) throw std::runtime_error("cannot create " + path);
-  for (const auto& [name, bytes] : members) {
-    zip_source_t* source = zip_source_buffer(archive, bytes.data(), bytes.size(), 0);
-    const zip_int64_t index = zip_file_add(archive, (name + ".npy").c_str(), source, ZIP_FL_OVERWRITE);
-    if (index < 0) {
-      zip_source_free(source);
-      zip_discard(archive);
-      throw std::runtime_error("cannot add " + name);
-    }
-    zip_set_file_compression(archive, static_cast<zip_uint64_t>(index), deflate ? ZIP_CM_DEFLATE : ZIP_CM_STORE, 0);
-  }
-  if (zip_close(archive) != 0) {
-    const std::string message = zip_strerror(archive);
-    zip_discard(archive);
-    throw std::runtime_error("cannot write " + path + ": " + message);
-  }
-}
+using bodyfit::testing::Members;
+using bodyfit::testing::Npy;
+using bodyfit::testing::NpyRaw;
+using bodyfit::testing::WriteNpz;
 
 // The smplx parent table for 24 (SMPL), 52 (SMPL+H) or 55 (SMPL-X) joints (smpl_npz.h).
 std::vector<int64_t> Parents(int num_joints) {
