@@ -76,12 +76,13 @@ void RegisterFitCommand(CLI::App* app, CommandRunner* runner) {
   cmd->add_option("--prior", o->prior,
                   "Pose prior: auto (gmm, else posendf, else l2: the best shipped), posendf (non-commercial "
                   "default weights), posendf-open (weights without non-commercial data), gmm (8-component "
-                  "Gaussian mixture, SMPLify-style), l2, none")
+                  "Gaussian mixture, SMPLify-style, non-commercial), gmm-open (the same without non-commercial "
+                  "data), l2, none")
       ->check(CLI::IsMember(PosePriorNames()))
       ->capture_default_str();
   cmd->add_option("--prior-file", o->prior_file,
-                  "Weights for --prior posendf / posendf-open (.bpn) or gmm (.json); default $BODYFIT_POSENDF or "
-                  "assets/prior/posendf_default.bpn, assets/prior/posendf_open.bpn, assets/prior/gmm8.json");
+                  "Weights for --prior posendf / posendf-open (.bpn) or gmm / gmm-open (.json); defaults "
+                  "assets/prior/posendf_default.bpn, posendf_open.bpn, gmm8.json, gmm8_open.json");
   cmd->add_flag("--no-debug-image", o->no_debug_image, "Do not write <stem>_keypoints.png");
   cmd->add_flag("--no-gltf", o->no_gltf, "Do not write <stem>_<person>.glb");
   cmd->add_flag("--gltf-baked-mesh", o->gltf_baked_mesh,

@@ -57,7 +57,7 @@ struct FitContext {
   const FitCommandOptions* command = nullptr;
   std::shared_ptr<const BodyModel> model;
   FitOptions options;
-  std::string prior;  // the prior in use: "posendf", "posendf-open", "gmm", "l2" or "none"
+  std::string prior;  // the prior in use: "posendf", "posendf-open", "gmm", "gmm-open", "l2" or "none"
 };
 
 // Loads the model and prior and builds the fit options. Throws Error on bad options or files.

@@ -133,7 +133,7 @@ int RunBench(int argc, char** argv) {
   std::string poses_file, split = "test";
   int max_poses = 0;
   double prior_scale = 0;
-  app.add_option("--prior", prior)->check(CLI::IsMember({"l2", "none", "posendf", "posendf-open", "gmm", "gmm+posendf"}));
+  app.add_option("--prior", prior)->check(CLI::IsMember({"l2", "none", "posendf", "posendf-open", "gmm", "gmm-open", "gmm+posendf"}));
   double mix = 1.0;
   app.add_option("--mix", mix, "gmm+posendf: Pose-NDF weight scale relative to its own default");
   double gmm_scale = 1.0;

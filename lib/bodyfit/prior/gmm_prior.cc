@@ -281,4 +281,9 @@ std::string DefaultGmmPath() {
   return std::string(BODYFIT_ASSETS_DIR) + "/prior/gmm8.json";
 }
 
+std::string OpenGmmPath() {
+  if (const char* env = std::getenv("BODYFIT_GMM_OPEN"); env && *env) return env;
+  return std::string(BODYFIT_ASSETS_DIR) + "/prior/gmm8_open.json";
+}
+
 }  // namespace bodyfit

@@ -83,7 +83,10 @@ class GmmPosePrior : public PosePrior {
 };
 
 std::shared_ptr<const GmmPosePrior> LoadGmmPosePrior(const std::string& path, const GmmPriorOptions& options = {});
-// <assets>/prior/gmm8.json (or $BODYFIT_GMM).
+// <assets>/prior/gmm8.json (or $BODYFIT_GMM): trained on all sources, non-commercial.
 std::string DefaultGmmPath();
+// <assets>/prior/gmm8_open.json (or $BODYFIT_GMM_OPEN): the same EM on the open pose set, no
+// non-commercial source (`--prior gmm-open`).
+std::string OpenGmmPath();
 
 }  // namespace bodyfit

@@ -9,7 +9,7 @@
 namespace bodyfit {
 
 const std::vector<std::string>& PosePriorNames() {
-  static const std::vector<std::string> names = {"auto", "gmm", "posendf", "posendf-open", "l2", "none"};
+  static const std::vector<std::string> names = {"auto", "gmm", "gmm-open", "posendf", "posendf-open", "l2", "none"};
   return names;
 }
 
@@ -27,8 +27,8 @@ NamedPrior LoadNamedPosePrior(const std::string& name, const NamedPriorOptions& 
     po.seen_joint_l2_scale = options.posendf_l2;
     if (options.weight_scale > 0) po.weight_scale = options.weight_scale;
     out.prior = LoadPoseNdfPrior(path, po);  // const, shared by all people and threads
-  } else if (out.name == "gmm") {
-    const std::string path = options.file.empty() ? DefaultGmmPath() : options.file;
+  } else if (out.name == "gmm" || out.name == "gmm-open") {
+    const std::string path = !options.file.empty() ? options.file : out.name == "gmm" ? DefaultGmmPath() : OpenGmmPath();
     BODYFIT_CHECK(FileExists(path)) << path << ": no GMM prior; pass --prior-file FILE.json or --prior l2";
     GmmPriorOptions go;
     if (options.weight_scale > 0) go.weight_scale = options.weight_scale;

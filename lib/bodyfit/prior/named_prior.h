@@ -20,16 +20,18 @@ struct NamedPriorOptions {
 };
 
 struct NamedPrior {
-  std::string name;                       // resolved: "gmm", "posendf", "posendf-open", "l2" or "none"
+  std::string name;                       // resolved: "gmm", "gmm-open", "posendf", "posendf-open", "l2" or "none"
   std::shared_ptr<const PosePrior> prior; // nullptr for "l2" (the fit's built-in) and "none"
 };
 
-// "auto", "gmm", "posendf", "posendf-open", "l2", "none".
+// "auto", "gmm", "gmm-open", "posendf", "posendf-open", "l2", "none".
 const std::vector<std::string>& PosePriorNames();
 
-// auto = the best prior measured on held-out mocap poses that is shipped: the GMM (PA-MPJPE 32 mm
-// clean / 58 mm with an occluded limb, against 85 / 121 mm for our Pose-NDF and 90 / 127 mm for
-// L2), then Pose-NDF, then L2. Throws Error naming a missing or broken weights file.
+// auto = the best prior measured on held-out mocap poses that is shipped: the GMM (PA-MPJPE 23 mm
+// clean / 45 mm with an occluded limb with the fit's default starts, 32 / 58 mm with one start,
+// against 85 / 121 mm for our Pose-NDF and 90 / 127 mm for L2), then Pose-NDF, then L2.
+// "gmm-open" / "posendf-open": trained without non-commercial data. Throws Error naming a missing
+// or broken weights file.
 NamedPrior LoadNamedPosePrior(const std::string& name, const NamedPriorOptions& options = {});
 
 }  // namespace bodyfit

@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: MIT
+// Priors by name (`--prior NAME`): every shipped prior loads from assets/prior/, "auto" picks the
+// GMM, the GMMs offer start poses, and a missing weights file is an error that names it.
+#include "bodyfit/prior/named_prior.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "bodyfit/core/error.h"
+#include "bodyfit/model/body_params.h"
+
+namespace bodyfit {
+namespace {
+
+TEST(NamedPrior, EveryShippedPriorLoads) {
+  for (const std::string& name : PosePriorNames()) {
+    const NamedPrior p = LoadNamedPosePrior(name);
+    if (name == "l2" || name == "none") {
+      EXPECT_EQ(p.prior, nullptr) << name;
+      EXPECT_EQ(p.name, name);
+      continue;
+    }
+    ASSERT_NE(p.prior, nullptr) << name;
+    const std::string expected_class = name == "auto" ? "gmm" : name.rfind("gmm", 0) == 0 ? "gmm" : "posendf";
+    EXPECT_EQ(p.prior->name(), expected_class) << name;
+  }
+  EXPECT_EQ(LoadNamedPosePrior("auto").name, "gmm");
+}
+
+TEST(NamedPrior, GmmsOfferTheirMeansAsStartsAndDiffer) {
+  const NamedPrior all = LoadNamedPosePrior("gmm"), open = LoadNamedPosePrior("gmm-open");
+  const auto a = all.prior->StartPoses(), o = open.prior->StartPoses();
+  ASSERT_EQ(a.size(), 8u);
+  ASSERT_EQ(o.size(), 8u);
+  ASSERT_EQ(a[0].size(), size_t(kBodyPoseSize));
+  double diff = 0;
+  for (int i = 0; i < kBodyPoseSize; ++i) diff += std::abs(a[0][i] - o[0][i]);
+  EXPECT_GT(diff, 1e-3);  // two different files, not one loaded twice
+  EXPECT_TRUE(LoadNamedPosePrior("posendf").prior->StartPoses().empty());
+}
+
+TEST(NamedPrior, BadNamesAndMissingFilesAreErrors) {
+  EXPECT_THROW(LoadNamedPosePrior("vposer"), Error);
+  NamedPriorOptions o;
+  o.file = "/nonexistent/prior.json";
+  for (const char* name : {"gmm", "gmm-open", "posendf"}) {
+    try {
+      LoadNamedPosePrior(name, o);
+      ADD_FAILURE() << name;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("/nonexistent/prior.json"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace bodyfit
