@@ -135,6 +135,20 @@ TEST(FitterTest, PriorStartsRunFromThePriorsPosesAndTheLowestEnergyWins) {
   EXPECT_DOUBLE_EQ(r.final_energy, std::min(r.attempts[0].final_energy, r.attempts[1].final_energy));
   EXPECT_LT(r.mean_error_px, 1.0);
 
+  // With the front/back test every start runs in both orientations (the best turned start need
+  // not be the turned best start), and the lowest energy of all wins.
+  options.flip = FlipMode::kAlways;
+  const FitResult both = FitBody(Model(), MakeInput(truth), options);
+  ASSERT_TRUE(both.ok);
+  ASSERT_EQ(both.attempts.size(), 4u);
+  double lowest = both.attempts[0].final_energy;
+  for (const FitAttempt& a : both.attempts) lowest = std::min(lowest, a.final_energy);
+  EXPECT_DOUBLE_EQ(both.final_energy, lowest);
+  EXPECT_EQ(both.attempts[2].start, "rest");
+  EXPECT_EQ(both.attempts[3].start, "prior pose 0");
+  EXPECT_NE(both.attempts[2].orientation, both.attempts[0].orientation);
+
+  options.flip = FlipMode::kNever;
   options.prior_starts = 0;
   const FitResult one = FitBody(Model(), MakeInput(truth), options);
   ASSERT_TRUE(one.ok);

@@ -276,20 +276,32 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   attempts.push_back(RunAttempt(&runner, used_stages, first, first_name, t0, options.max_seconds));
   attempts.back().report.start = !input.init && !options.start_body_pose.empty() ? "given" : input.init ? "init" : "rest";
   // More starts from the prior's typical poses (same camera and orientation); the lowest final
-  // energy wins and is the one the front/back test turns around.
-  size_t best_start = 0;
+  // energy wins. The front/back test, when it runs, turns every start around (the best turned
+  // start is not always the turned best start: a body seen from behind may fit best from rest).
+  std::vector<std::pair<std::string, std::vector<double>>> extra_starts;
   if (!input.init && options.prior_starts > 0) {
     const std::vector<std::vector<double>> poses = prior.StartPoses();
-    for (int k = 0; k < options.prior_starts && k < static_cast<int>(poses.size()); ++k) {
-      if (poses[k].size() != kBodyPoseSize || SecondsSince(t0) >= options.max_seconds) break;
-      BodyParams s = first;
-      std::copy(poses[k].begin(), poses[k].end(), s.body_pose.begin());
-      attempts.push_back(RunAttempt(&runner, used_stages, s, first_name, t0, options.max_seconds));
-      attempts.back().report.start = "prior pose " + std::to_string(k);
-      if (attempts.back().report.final_energy < attempts[best_start].report.final_energy) best_start = attempts.size() - 1;
-    }
+    for (int k = 0; k < options.prior_starts && k < static_cast<int>(poses.size()); ++k)
+      if (poses[k].size() == kBodyPoseSize) extra_starts.emplace_back("prior pose " + std::to_string(k), poses[k]);
   }
-  const double err = MeanError(model, points, input, options, attempts[best_start].params, nullptr);
+  auto run_starts = [&](const BodyParams& base, const std::string& orientation) {
+    for (const auto& [name, pose] : extra_starts) {
+      if (SecondsSince(t0) >= options.max_seconds) break;
+      BodyParams s = base;
+      std::copy(pose.begin(), pose.end(), s.body_pose.begin());
+      attempts.push_back(RunAttempt(&runner, used_stages, s, orientation, t0, options.max_seconds));
+      attempts.back().report.start = name;
+    }
+  };
+  run_starts(first, first_name);
+  auto best_of = [&](size_t from, size_t to) {
+    size_t b = from;
+    for (size_t a = from + 1; a < to; ++a)
+      if (attempts[a].report.final_energy < attempts[b].report.final_energy) b = a;
+    return b;
+  };
+  const size_t best_first = best_of(0, attempts.size());
+  const double err = MeanError(model, points, input, options, attempts[best_first].params, nullptr);
   bool try_flip = options.flip == FlipMode::kAlways;
   std::string why;
   if (options.flip == FlipMode::kAuto && !input.init) {
@@ -301,30 +313,26 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
       why = "poor fit";
     }
   }
-  size_t best = best_start;
+  size_t best = best_first;
   if (try_flip) {
-    // The winning start turned around: its start pose, the body's orientation turned by 180 deg.
-    BodyParams other = TurnAround(model, first);
-    if (best_start > 0) {
-      const std::vector<std::vector<double>> poses = prior.StartPoses();
-      const std::vector<double>& pose = poses[best_start - 1];
-      std::copy(pose.begin(), pose.end(), other.body_pose.begin());
-    }
-    attempts.push_back(RunAttempt(&runner, used_stages, other, first_name == "front" ? "back" : "front", t0,
-                                  options.max_seconds));
-    attempts.back().report.start = attempts[best_start].report.start;
-    if (attempts.back().report.final_energy < attempts[best].report.final_energy) best = attempts.size() - 1;
-  }
-  char buffer[200];
-  if (!try_flip) {
-    std::snprintf(buffer, sizeof(buffer), "%s (flip test not needed)", first_name.c_str());
-  } else {
-    const size_t loser = best == best_start ? attempts.size() - 1 : best_start;
+    const size_t turned_from = attempts.size();
+    const BodyParams other = TurnAround(model, first);
+    const std::string other_name = first_name == "front" ? "back" : "front";
+    attempts.push_back(RunAttempt(&runner, used_stages, other, other_name, t0, options.max_seconds));
+    attempts.back().report.start = attempts.front().report.start;
+    run_starts(other, other_name);
+    const size_t best_turned = best_of(turned_from, attempts.size());
+    const bool turned_won = attempts[best_turned].report.final_energy < attempts[best_first].report.final_energy;
+    best = turned_won ? best_turned : best_first;
+    const size_t loser = turned_won ? best_first : best_turned;
+    char buffer[200];
     std::snprintf(buffer, sizeof(buffer), "%s won (%s): energy %.4g vs %.4g", attempts[best].report.orientation.c_str(),
                   why.empty() ? "forced" : why.c_str(), attempts[best].report.final_energy,
                   attempts[loser].report.final_energy);
+    result.flip_decision = buffer;
+  } else {
+    result.flip_decision = first_name + " (flip test not needed)";
   }
-  result.flip_decision = buffer;
   for (const Attempt& a : attempts) result.attempts.push_back(a.report);
   result.params = attempts[best].params;
   result.stages = attempts[best].report.stages;
