@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "bodyfit/core/error.h"
-#include "bodyfit/model/body_params.h"
 
 namespace bodyfit {
 
@@ -54,9 +53,6 @@ void FitOptions::Validate() const {
   BODYFIT_CHECK(sigma > 0 && std::isfinite(sigma)) << "fit options: sigma must be > 0";
   BODYFIT_CHECK(min_confidence >= 0 && min_confidence <= 1) << "--min-confidence must be in [0, 1]";
   BODYFIT_CHECK(init_weight >= 0 && std::isfinite(init_weight)) << "--init-weight must be >= 0";
-  BODYFIT_CHECK(start_body_pose.empty() || start_body_pose.size() == kBodyPoseSize)
-      << "fit options: start_body_pose must have " << kBodyPoseSize << " values";
-  for (double v : start_body_pose) BODYFIT_CHECK(std::isfinite(v)) << "fit options: start_body_pose is not finite";
   BODYFIT_CHECK(prior_starts >= 0) << "fit options: prior_starts must be >= 0";
   BODYFIT_CHECK(max_seconds > 0) << "fit options: max_seconds must be > 0";
   BODYFIT_CHECK(min_torso_points >= 2 && min_torso_points <= 4) << "fit options: min_torso_points must be 2..4";

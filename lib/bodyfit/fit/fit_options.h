@@ -57,8 +57,6 @@ struct FitOptions {
   double init_weight = 10.0;
   // Bound on the solver time of one fit (all stages, both orientations), seconds.
   double max_seconds = 5.0;
-  // Body pose the fit starts from when there is no external estimate (empty: the rest T-pose).
-  std::vector<double> start_body_pose;
   // Also start from this many of the pose prior's typical poses (PosePrior::StartPoses; the GMM's
   // component means): each start is fitted through all stages and the lowest final energy wins,
   // then the front/back test runs from the winner. Costs one fit per start. 4 measured: PA-MPJPE

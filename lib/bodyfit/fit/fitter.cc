@@ -239,8 +239,6 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   const Body25ModelPoints points = MakeBody25ModelPoints(model);
   BodyParams start;
   start.betas.assign(kNumBetas, 0.0);
-  if (input.init == nullptr && options.start_body_pose.size() == kBodyPoseSize)
-    std::copy(options.start_body_pose.begin(), options.start_body_pose.end(), start.body_pose.begin());
   if (input.init != nullptr) {
     start = *input.init;
     start.betas.resize(kNumBetas, 0.0);
@@ -274,7 +272,7 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   }
   std::vector<Attempt> attempts;
   attempts.push_back(RunAttempt(&runner, used_stages, first, first_name, t0, options.max_seconds));
-  attempts.back().report.start = !input.init && !options.start_body_pose.empty() ? "given" : input.init ? "init" : "rest";
+  attempts.back().report.start = input.init ? "init" : "rest";
   // More starts from the prior's typical poses (same camera and orientation); the lowest final
   // energy wins. The front/back test, when it runs, turns every start around (the best turned
   // start is not always the turned best start: a body seen from behind may fit best from rest).

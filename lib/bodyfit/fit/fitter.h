@@ -34,7 +34,7 @@ struct StageReport {
 
 struct FitAttempt {
   std::string orientation;  // "front" or "back" (initial hypothesis)
-  std::string start = "rest";  // start pose: "rest", "given" (FitOptions::start_body_pose) or "prior pose K"
+  std::string start = "rest";  // start pose: "rest", "init" (--init) or "prior pose K"
   double final_energy = 0.0;
   std::vector<StageReport> stages;
 };
