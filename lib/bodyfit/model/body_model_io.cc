@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "bodyfit/model/body_model_io.h"
 
+#include "bodyfit/core/bytes.h"
 #include "bodyfit/core/checksum.h"
 
 #include <zlib.h>
@@ -20,20 +21,6 @@ constexpr char kMagic[8] = {'B', 'F', 'M', 'O', 'D', 'E', 'L', '\0'};
 constexpr size_t kFixedHeaderSize = 24;
 
 using json = nlohmann::json;
-
-template <typename T>
-void AppendPod(std::string* out, T value) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));  // little-endian host assumed (x86-64, aarch64)
-  out->append(bytes, sizeof(T));
-}
-
-template <typename T>
-T ReadPod(const std::string& bytes, size_t offset) {
-  T value;
-  std::memcpy(&value, bytes.data() + offset, sizeof(T));
-  return value;
-}
 
 // Accumulates arrays into the payload and their table entries into the header.
 class PayloadWriter {

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <utility>
 
+#include "bodyfit/core/bytes.h"
 #include "bodyfit/core/error.h"
 #include "bodyfit/core/file.h"
 
@@ -224,13 +225,6 @@ DType ParseDType(const std::string& descr, const std::string& source) {
   BODYFIT_CHECK(order != '|' || type.itemsize == 1)
       << prefix << "byte order '|' is only valid for one-byte types";
   return type;
-}
-
-bool HostIsLittleEndian() {
-  const uint16_t one = 1;
-  unsigned char first = 0;
-  std::memcpy(&first, &one, 1);
-  return first == 1;
 }
 
 // Reads one item of `size` bytes as an unsigned integer in the file's byte order.

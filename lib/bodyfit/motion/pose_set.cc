@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "bodyfit/motion/pose_set.h"
 
+#include "bodyfit/core/bytes.h"
 #include "bodyfit/core/checksum.h"
 
 #include <zlib.h>
@@ -21,27 +22,6 @@ using nlohmann::json;
 constexpr char kMagic[8] = {'B', 'F', 'P', 'O', 'S', 'E', 'S', '\0'};
 constexpr size_t kPreamble = 32;
 
-template <typename T>
-void Put(std::string* out, T value) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));  // little-endian hosts only (checked below)
-  out->append(bytes, sizeof(T));
-}
-
-template <typename T>
-T Get(const std::string& bytes, size_t offset) {
-  T value;
-  std::memcpy(&value, bytes.data() + offset, sizeof(T));
-  return value;
-}
-
-bool LittleEndianHost() {
-  const std::uint16_t one = 1;
-  char c;
-  std::memcpy(&c, &one, 1);
-  return c == 1;
-}
-
 }  // namespace
 
 const char* SplitName(Split split) {
@@ -54,7 +34,7 @@ const char* SplitName(Split split) {
 }
 
 std::string SerializePoseSet(const PoseSet& set) {
-  BODYFIT_CHECK(LittleEndianHost()) << "pose sets are written on little-endian hosts only";
+  BODYFIT_CHECK(HostIsLittleEndian()) << "pose sets are written on little-endian hosts only";
   json header;
   header["format"] = "bodyfit-pose-set";
   header["format_version"] = kPoseSetFormatVersion;
@@ -83,42 +63,42 @@ std::string SerializePoseSet(const PoseSet& set) {
   std::string out;
   out.reserve(kPreamble + text.size() + set.poses.size() * kPoseRecordBytes + 4);
   out.append(kMagic, 8);
-  Put<std::uint32_t>(&out, kPoseSetFormatVersion);
-  Put<std::uint32_t>(&out, kPoseRecordBytes);
-  Put<std::uint64_t>(&out, set.poses.size());
-  Put<std::uint64_t>(&out, text.size());
+  AppendPod<std::uint32_t>(&out, kPoseSetFormatVersion);
+  AppendPod<std::uint32_t>(&out, kPoseRecordBytes);
+  AppendPod<std::uint64_t>(&out, set.poses.size());
+  AppendPod<std::uint64_t>(&out, text.size());
   out += text;
   for (const PoseRecord& r : set.poses) {
-    Put<std::uint16_t>(&out, r.source);
-    Put<std::uint16_t>(&out, r.flags);
-    Put<std::uint32_t>(&out, r.clip);
-    Put<std::uint32_t>(&out, r.frame);
-    Put<std::uint8_t>(&out, static_cast<std::uint8_t>(r.split));
+    AppendPod<std::uint16_t>(&out, r.source);
+    AppendPod<std::uint16_t>(&out, r.flags);
+    AppendPod<std::uint32_t>(&out, r.clip);
+    AppendPod<std::uint32_t>(&out, r.frame);
+    AppendPod<std::uint8_t>(&out, static_cast<std::uint8_t>(r.split));
     out.append(3, '\0');
     for (const auto& q : r.quaternions_wxyz)
-      for (float v : q) Put<float>(&out, v);
+      for (float v : q) AppendPod<float>(&out, v);
   }
-  Put<std::uint32_t>(&out, Crc32(out.data(), out.size()));
+  AppendPod<std::uint32_t>(&out, Crc32(out.data(), out.size()));
   return out;
 }
 
 PoseSet ParsePoseSet(const std::string& bytes, const std::string& source) {
-  BODYFIT_CHECK(LittleEndianHost()) << source << ": pose sets are read on little-endian hosts only";
+  BODYFIT_CHECK(HostIsLittleEndian()) << source << ": pose sets are read on little-endian hosts only";
   BODYFIT_CHECK(bytes.size() >= kPreamble + 4) << source << ": too short for a pose-set file (" << bytes.size() << " bytes)";
   BODYFIT_CHECK(std::memcmp(bytes.data(), kMagic, 8) == 0) << source << ": not a bodyfit pose-set file (bad magic)";
-  const std::uint32_t version = Get<std::uint32_t>(bytes, 8);
+  const std::uint32_t version = ReadPod<std::uint32_t>(bytes, 8);
   BODYFIT_CHECK(version == kPoseSetFormatVersion)
       << source << ": pose-set format version " << version << ", this build reads version " << kPoseSetFormatVersion;
-  const std::uint32_t record_bytes = Get<std::uint32_t>(bytes, 12);
+  const std::uint32_t record_bytes = ReadPod<std::uint32_t>(bytes, 12);
   BODYFIT_CHECK(record_bytes == kPoseRecordBytes)
       << source << ": record size " << record_bytes << ", expected " << kPoseRecordBytes;
-  const std::uint64_t n = Get<std::uint64_t>(bytes, 16);
-  const std::uint64_t h = Get<std::uint64_t>(bytes, 24);
+  const std::uint64_t n = ReadPod<std::uint64_t>(bytes, 16);
+  const std::uint64_t h = ReadPod<std::uint64_t>(bytes, 24);
   BODYFIT_CHECK(h < bytes.size() && n < bytes.size() / kPoseRecordBytes + 1 &&
                 kPreamble + h + n * kPoseRecordBytes + 4 == bytes.size())
       << source << ": file size " << bytes.size() << " does not match the header (" << n << " records, "
       << h << " header bytes): truncated or corrupt";
-  const std::uint32_t stored_crc = Get<std::uint32_t>(bytes, bytes.size() - 4);
+  const std::uint32_t stored_crc = ReadPod<std::uint32_t>(bytes, bytes.size() - 4);
   BODYFIT_CHECK(stored_crc == Crc32(bytes.data(), bytes.size() - 4)) << source << ": CRC mismatch: the file is corrupt";
   json header;
   try {
@@ -171,11 +151,11 @@ PoseSet ParsePoseSet(const std::string& bytes, const std::string& source) {
   size_t offset = kPreamble + h;
   for (std::uint64_t i = 0; i < n; ++i, offset += kPoseRecordBytes) {
     PoseRecord& r = set.poses[i];
-    r.source = Get<std::uint16_t>(bytes, offset);
-    r.flags = Get<std::uint16_t>(bytes, offset + 2);
-    r.clip = Get<std::uint32_t>(bytes, offset + 4);
-    r.frame = Get<std::uint32_t>(bytes, offset + 8);
-    const std::uint8_t split = Get<std::uint8_t>(bytes, offset + 12);
+    r.source = ReadPod<std::uint16_t>(bytes, offset);
+    r.flags = ReadPod<std::uint16_t>(bytes, offset + 2);
+    r.clip = ReadPod<std::uint32_t>(bytes, offset + 4);
+    r.frame = ReadPod<std::uint32_t>(bytes, offset + 8);
+    const std::uint8_t split = ReadPod<std::uint8_t>(bytes, offset + 12);
     BODYFIT_CHECK(r.clip < set.clips.size()) << source << ": pose " << i << ": clip " << r.clip << " out of range";
     BODYFIT_CHECK(r.source == set.clips[r.clip].source)
         << source << ": pose " << i << ": source " << r.source << " differs from its clip's " << set.clips[r.clip].source;
@@ -189,7 +169,7 @@ PoseSet ParsePoseSet(const std::string& bytes, const std::string& source) {
     for (int j = 0; j < kPoseSetJoints; ++j) {
       double norm2 = 0;
       for (int c = 0; c < 4; ++c, q += 4) {
-        const float v = Get<float>(bytes, q);
+        const float v = ReadPod<float>(bytes, q);
         BODYFIT_CHECK(std::isfinite(v)) << source << ": pose " << i << " joint " << JointNames()[j] << ": not finite";
         r.quaternions_wxyz[j][c] = v;
         norm2 += double(v) * v;
