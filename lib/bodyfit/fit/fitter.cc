@@ -270,25 +270,25 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
     first = TurnAround(model, cam.params);
     first_name = "back";
   }
-  std::vector<Attempt> attempts;
-  attempts.push_back(RunAttempt(&runner, used_stages, first, first_name, t0, options.max_seconds));
-  attempts.back().report.start = input.init ? "init" : "rest";
-  // More starts from the prior's typical poses (same camera and orientation); the lowest final
-  // energy wins. The front/back test, when it runs, turns every start around (the best turned
-  // start is not always the turned best start: a body seen from behind may fit best from rest).
-  std::vector<std::pair<std::string, std::vector<double>>> extra_starts;
+  // The start poses: the given one (rest, or the --init estimate), then the prior's typical poses
+  // (same camera and orientation); the lowest final energy wins. The front/back test, when it
+  // runs, turns every start around (the best turned start is not always the turned best start: a
+  // body seen from behind may fit best from rest).
+  std::vector<std::pair<std::string, std::vector<double>>> starts = {
+      {input.init ? "init" : "rest", std::vector<double>(first.body_pose.begin(), first.body_pose.end())}};
   if (!input.init && options.prior_starts > 0) {
     const std::vector<std::vector<double>> poses = prior.StartPoses();
     for (int k = 0; k < options.prior_starts && k < static_cast<int>(poses.size()); ++k)
-      if (poses[k].size() == kBodyPoseSize) extra_starts.emplace_back("prior pose " + std::to_string(k), poses[k]);
+      if (poses[k].size() == kBodyPoseSize) starts.emplace_back("prior pose " + std::to_string(k), poses[k]);
   }
+  std::vector<Attempt> attempts;
   auto run_starts = [&](const BodyParams& base, const std::string& orientation) {
-    for (const auto& [name, pose] : extra_starts) {
-      if (SecondsSince(t0) >= options.max_seconds) break;
+    for (size_t i = 0; i < starts.size(); ++i) {
+      if (i > 0 && SecondsSince(t0) >= options.max_seconds) break;  // the given start always runs
       BodyParams s = base;
-      std::copy(pose.begin(), pose.end(), s.body_pose.begin());
+      std::copy(starts[i].second.begin(), starts[i].second.end(), s.body_pose.begin());
       attempts.push_back(RunAttempt(&runner, used_stages, s, orientation, t0, options.max_seconds));
-      attempts.back().report.start = name;
+      attempts.back().report.start = starts[i].first;
     }
   };
   run_starts(first, first_name);
@@ -314,11 +314,7 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   size_t best = best_first;
   if (try_flip) {
     const size_t turned_from = attempts.size();
-    const BodyParams other = TurnAround(model, first);
-    const std::string other_name = first_name == "front" ? "back" : "front";
-    attempts.push_back(RunAttempt(&runner, used_stages, other, other_name, t0, options.max_seconds));
-    attempts.back().report.start = attempts.front().report.start;
-    run_starts(other, other_name);
+    run_starts(TurnAround(model, first), first_name == "front" ? "back" : "front");
     const size_t best_turned = best_of(turned_from, attempts.size());
     const bool turned_won = attempts[best_turned].report.final_energy < attempts[best_first].report.final_energy;
     best = turned_won ? best_turned : best_first;
