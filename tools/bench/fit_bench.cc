@@ -31,6 +31,7 @@
 #include "bodyfit/prior/named_prior.h"
 #include "bodyfit/prior/pose_ndf_input.h"
 #include "bodyfit/prior/pose_ndf_prior.h"
+#include "exact_distance_prior.h"
 #include "posendf_train.h"
 
 namespace bodyfit {
@@ -98,6 +99,27 @@ std::vector<NamedPose> LoadPoses(const std::string& shared_dir) {
   return poses;
 }
 
+// A random 60,000 of the train split's poses (seed 3), canonical quaternions of joints 1..21: the
+// "training manifold" of the diagnosis and of --prior exact.
+std::vector<float> LoadTrainManifold(const std::string& path) {
+  const PoseSet set = LoadPoseSet(path);
+  std::vector<int> idx;
+  for (size_t i = 0; i < set.poses.size(); ++i)
+    if (set.poses[i].split == Split::kTrain) idx.push_back(static_cast<int>(i));
+  std::mt19937_64 rng(3);
+  std::shuffle(idx.begin(), idx.end(), rng);
+  idx.resize(std::min<size_t>(idx.size(), 60000));
+  std::vector<float> manifold;
+  for (int i : idx) {
+    float q[train::kPoseValues];
+    for (int j = 0; j < train::kJoints; ++j)
+      for (int c = 0; c < 4; ++c) q[4 * j + c] = set.poses[i].quaternions_wxyz[j + 1][c];
+    train::CanonicalizePose(q);
+    manifold.insert(manifold.end(), q, q + train::kPoseValues);
+  }
+  return manifold;
+}
+
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -133,7 +155,7 @@ int RunBench(int argc, char** argv) {
   std::string poses_file, split = "test";
   int max_poses = 0;
   double prior_scale = 0;
-  app.add_option("--prior", prior)->check(CLI::IsMember({"l2", "none", "posendf", "posendf-open", "gmm", "gmm-open", "gmm+posendf"}));
+  app.add_option("--prior", prior)->check(CLI::IsMember({"l2", "none", "posendf", "posendf-open", "gmm", "gmm-open", "gmm+posendf", "exact", "gmm+exact"}));
   double mix = 1.0;
   app.add_option("--mix", mix, "gmm+posendf: Pose-NDF weight scale relative to its own default");
   double gmm_scale = 1.0;
@@ -147,6 +169,8 @@ int RunBench(int argc, char** argv) {
   app.add_option("--prior-scale", prior_scale,
                  "weight_scale of the Pose-NDF or GMM prior (default: PoseNdfPriorOptions / GmmPriorOptions)");
   double ndf_l2 = 1.0;  // as bodyfit fit
+  bool exact_vector = false;
+  app.add_flag("--exact-vector", exact_vector, "--prior exact: the distance as 63 residuals (full-rank curvature)");
   app.add_option("--posendf-l2", ndf_l2, "PoseNdfPriorOptions::seen_joint_l2_scale (L2 beside Pose-NDF)");
   app.add_option("--poses-file", poses_file, "Draw the poses from this pose set (.bps) instead of presets + LSP");
   app.add_option("--split", split, "Split of --poses-file")->check(CLI::IsMember({"train", "validation", "test"}));
@@ -174,11 +198,26 @@ int RunBench(int argc, char** argv) {
   prior_options.file = prior_file;
   prior_options.weight_scale = prior_scale;
   if (ndf_l2 >= 0) prior_options.posendf_l2 = ndf_l2;
-  if (prior == "gmm+posendf") {
-    // The shipped GMM, plus Pose-NDF (--prior-file, --prior-scale, --posendf-l2 apply to it) x --mix.
-    std::vector<SumPosePrior::Member> members = {{LoadNamedPosePrior("gmm").prior, gmm_scale},
-                                                 {LoadNamedPosePrior("posendf", prior_options).prior, mix}};
+  // --prior exact: the exact distance to the training poses (the oracle that Pose-NDF learns);
+  // the training poses of --poses-file (else of the shipped all set), weight scale as Pose-NDF's.
+  auto exact_prior = [&]() {
+    const std::string path = poses_file.empty() ? std::string("build/pose_sets/pose_set_all.bps") : poses_file;
+    return std::make_shared<ExactDistancePrior>(std::make_shared<const std::vector<float>>(LoadTrainManifold(path)),
+                                                prior_scale > 0 ? prior_scale : PoseNdfPriorOptions().weight_scale,
+                                                ndf_l2, 1.0, exact_vector);
+  };
+  if (prior == "gmm+posendf" || prior == "gmm+exact") {
+    // The shipped GMM x --gmm-scale, plus Pose-NDF (--prior-file, --prior-scale, --posendf-l2 apply
+    // to it) or the exact distance, x --mix.
+    std::shared_ptr<const PosePrior> second;
+    if (prior == "gmm+exact")
+      second = exact_prior();
+    else
+      second = LoadNamedPosePrior("posendf", prior_options).prior;
+    std::vector<SumPosePrior::Member> members = {{LoadNamedPosePrior("gmm").prior, gmm_scale}, {second, mix}};
     options.pose_prior = std::make_shared<SumPosePrior>(members, prior);
+  } else if (prior == "exact") {
+    options.pose_prior = exact_prior();
   } else {
     options.pose_prior = LoadNamedPosePrior(prior, prior_options).prior;
   }
@@ -206,22 +245,7 @@ int RunBench(int argc, char** argv) {
   };
   // The true distance (paper Eq. 2) of a fitted pose to the nearest of 60,000 train poses.
   std::vector<float> train_manifold;
-  if (diag && !poses_file.empty()) {
-    const PoseSet set = LoadPoseSet(poses_file);
-    std::vector<int> idx;
-    for (size_t i = 0; i < set.poses.size(); ++i)
-      if (set.poses[i].split == Split::kTrain) idx.push_back(static_cast<int>(i));
-    std::mt19937_64 rng(3);
-    std::shuffle(idx.begin(), idx.end(), rng);
-    idx.resize(std::min<size_t>(idx.size(), 60000));
-    for (int i : idx) {
-      float q[train::kPoseValues];
-      for (int j = 0; j < train::kJoints; ++j)
-        for (int c = 0; c < 4; ++c) q[4 * j + c] = set.poses[i].quaternions_wxyz[j + 1][c];
-      train::CanonicalizePose(q);
-      train_manifold.insert(train_manifold.end(), q, q + train::kPoseValues);
-    }
-  }
+  if (diag && !poses_file.empty()) train_manifold = LoadTrainManifold(poses_file);
   auto canonical = [](const std::array<double, kBodyPoseSize>& body_pose, std::vector<float>* out) {
     const BodyQuaternions bq = BodyPoseToQuaternions(body_pose.data());
     float q[train::kPoseValues];
