@@ -42,10 +42,16 @@ struct Fixture {
   }
 };
 
-void CheckForm(bool vector_residual) {
+void CheckForm(bool vector_residual, bool root_weights = false, bool official = false) {
   Fixture f;
   const double weight_scale = 4.0;
-  const ExactDistancePrior prior(f.manifold, weight_scale, 0.0, 0.0, vector_residual);
+  ExactDistanceOptions o;
+  o.weight_scale = weight_scale;
+  o.seen_joint_l2_scale = o.unseen_joint_l2_scale = 0.0;
+  o.vector_residual = vector_residual;
+  if (root_weights) o.joint_weights = ExactDistanceOptions::RootHeavyJointWeights();
+  if (official) o.distance = ExactDistanceOptions::Distance::kOfficial;
+  const ExactDistancePrior prior(f.manifold, o);
   ceres::Problem problem;
   std::vector<ceres::ResidualBlockId> ids;
   prior.AddResidualBlocks(&problem, f.theta.data(), 1.0, &ids);
@@ -61,8 +67,9 @@ void CheckForm(bool vector_residual) {
   double energy = 0;
   for (double v : r) energy += v * v;
   const std::vector<float> q = Canonical(f.theta.data());
-  const double d = train::BruteForceDistances(*f.manifold, q)[0];
-  EXPECT_GT(d, 0.05);
+  double d = train::BruteForceDistances(*f.manifold, q, o.joint_weights.data())[0];
+  if (official) d = train::OfficialPoseDistance(q.data(), f.manifold->data() + 17 * train::kPoseValues);
+  EXPECT_GT(d, official ? 1e-3 : 0.05);
   EXPECT_NEAR(energy, weight_scale * d * d, 1e-5 * energy);  // the exact distance to the nearest pose
 
   const double h = 1e-6;
@@ -87,15 +94,37 @@ void CheckForm(bool vector_residual) {
 
 TEST(ExactDistancePrior, ScalarFormIsTheDistanceAndItsJacobianMatchesFiniteDifferences) { CheckForm(false); }
 TEST(ExactDistancePrior, VectorFormHasTheSameEnergyAndItsJacobianMatchesFiniteDifferences) { CheckForm(true); }
+TEST(ExactDistancePrior, RootHeavyWeightsInBothForms) {
+  CheckForm(false, true);
+  CheckForm(true, true);
+}
+TEST(ExactDistancePrior, OfficialDistance) { CheckForm(false, false, true); }
+
+TEST(ExactDistancePrior, RootHeavyWeightsGrowTowardsTheRootAndAverageOne) {
+  const auto w = ExactDistanceOptions::RootHeavyJointWeights();
+  double sum = 0;
+  for (double x : w) sum += x;
+  EXPECT_NEAR(sum / w.size(), 1.0, 1e-12);
+  EXPECT_GT(w[3 - 1], w[6 - 1]);   // spine1 > spine2
+  EXPECT_GT(w[1 - 1], w[4 - 1]);   // hip > knee
+  EXPECT_GT(w[4 - 1], w[7 - 1]);   // knee > ankle
+  EXPECT_GT(w[16 - 1], w[20 - 1]); // shoulder > wrist
+  EXPECT_NEAR(w[3 - 1] / w[10 - 1], 15.0, 1e-9);  // spine1 moves 15 joints, a foot 1
+}
 
 TEST(ExactDistancePrior, AddsL2BlocksBesideTheDistance) {
   Fixture f;
-  const ExactDistancePrior prior(f.manifold, 1.0, 0.5, 1.0, false);
+  ExactDistanceOptions o;
+  o.seen_joint_l2_scale = 0.5;
+  const ExactDistancePrior prior(f.manifold, o);
   ceres::Problem problem;
   std::vector<ceres::ResidualBlockId> ids;
   prior.AddResidualBlocks(&problem, f.theta.data(), 2.0, &ids);
   EXPECT_EQ(ids.size(), 1u + 23u);  // distance + 21 seen + 2 hand joints
-  EXPECT_THROW(ExactDistancePrior(std::make_shared<std::vector<float>>(), 1.0, 0.0), std::exception);
+  EXPECT_THROW(ExactDistancePrior(std::make_shared<std::vector<float>>(), o), std::exception);
+  o.vector_residual = true;
+  o.distance = ExactDistanceOptions::Distance::kOfficial;
+  EXPECT_THROW(ExactDistancePrior(f.manifold, o), std::exception);
 }
 
 }  // namespace

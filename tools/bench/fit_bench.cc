@@ -155,7 +155,7 @@ int RunBench(int argc, char** argv) {
   std::string poses_file, split = "test";
   int max_poses = 0;
   double prior_scale = 0;
-  app.add_option("--prior", prior)->check(CLI::IsMember({"l2", "none", "posendf", "posendf-open", "gmm", "gmm-open", "gmm+posendf", "exact", "gmm+exact"}));
+  app.add_option("--prior", prior)->check(CLI::IsMember({"l2", "none", "posendf", "posendf-open", "gmm", "gmm-open", "gmm+posendf", "exact", "gmm+exact", "posendf-vector", "gmm+posendf-vector"}));
   double mix = 1.0;
   app.add_option("--mix", mix, "gmm+posendf: Pose-NDF weight scale relative to its own default");
   double gmm_scale = 1.0;
@@ -171,6 +171,14 @@ int RunBench(int argc, char** argv) {
   double ndf_l2 = 1.0;  // as bodyfit fit
   bool exact_vector = false;
   app.add_flag("--exact-vector", exact_vector, "--prior exact: the distance as 63 residuals (full-rank curvature)");
+  std::string exact_distance = "eq2";
+  app.add_option("--exact-distance", exact_distance,
+                 "--prior exact: eq2 (paper Eq. 2, all joint weights 1), eq2-root (weights larger near the root) or "
+                 "official (the release's mean 1 - |q . q'|)")
+      ->check(CLI::IsMember({"eq2", "eq2-root", "official"}));
+  int projection_steps = 10;
+  app.add_option("--projection-steps", projection_steps,
+                 "--prior posendf-vector: Pose-NDF projection steps that find the target of the vector residual");
   app.add_option("--posendf-l2", ndf_l2, "PoseNdfPriorOptions::seen_joint_l2_scale (L2 beside Pose-NDF)");
   app.add_option("--poses-file", poses_file, "Draw the poses from this pose set (.bps) instead of presets + LSP");
   app.add_option("--split", split, "Split of --poses-file")->check(CLI::IsMember({"train", "validation", "test"}));
@@ -200,24 +208,38 @@ int RunBench(int argc, char** argv) {
   if (ndf_l2 >= 0) prior_options.posendf_l2 = ndf_l2;
   // --prior exact: the exact distance to the training poses (the oracle that Pose-NDF learns);
   // the training poses of --poses-file (else of the shipped all set), weight scale as Pose-NDF's.
+  ExactDistanceOptions exact_options;
+  exact_options.weight_scale = prior_scale > 0 ? prior_scale : PoseNdfPriorOptions().weight_scale;
+  exact_options.seen_joint_l2_scale = ndf_l2;
+  exact_options.vector_residual = exact_vector;
+  exact_options.projection_steps = projection_steps;
+  if (exact_distance == "official") exact_options.distance = ExactDistanceOptions::Distance::kOfficial;
+  if (exact_distance == "eq2-root") exact_options.joint_weights = ExactDistanceOptions::RootHeavyJointWeights();
   auto exact_prior = [&]() {
     const std::string path = poses_file.empty() ? std::string("build/pose_sets/pose_set_all.bps") : poses_file;
     return std::make_shared<ExactDistancePrior>(std::make_shared<const std::vector<float>>(LoadTrainManifold(path)),
-                                                prior_scale > 0 ? prior_scale : PoseNdfPriorOptions().weight_scale,
-                                                ndf_l2, 1.0, exact_vector);
+                                                exact_options);
   };
-  if (prior == "gmm+posendf" || prior == "gmm+exact") {
+  auto ndf_vector_prior = [&]() {
+    const std::string path = prior_file.empty() ? DefaultPoseNdfPath() : prior_file;
+    return std::make_shared<ExactDistancePrior>(LoadPoseNdfPrior(path)->network(), exact_options);
+  };
+  if (prior == "gmm+posendf" || prior == "gmm+exact" || prior == "gmm+posendf-vector") {
     // The shipped GMM x --gmm-scale, plus Pose-NDF (--prior-file, --prior-scale, --posendf-l2 apply
     // to it) or the exact distance, x --mix.
     std::shared_ptr<const PosePrior> second;
     if (prior == "gmm+exact")
       second = exact_prior();
+    else if (prior == "gmm+posendf-vector")
+      second = ndf_vector_prior();
     else
       second = LoadNamedPosePrior("posendf", prior_options).prior;
     std::vector<SumPosePrior::Member> members = {{LoadNamedPosePrior("gmm").prior, gmm_scale}, {second, mix}};
     options.pose_prior = std::make_shared<SumPosePrior>(members, prior);
   } else if (prior == "exact") {
     options.pose_prior = exact_prior();
+  } else if (prior == "posendf-vector") {
+    options.pose_prior = ndf_vector_prior();
   } else {
     options.pose_prior = LoadNamedPosePrior(prior, prior_options).prior;
   }

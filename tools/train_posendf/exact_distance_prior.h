@@ -1,36 +1,63 @@
 // SPDX-License-Identifier: MIT
 // The "oracle" pose prior, for diagnosis only (fit_bench --prior exact): the energy is
 //   weight_scale * w * d(theta)^2,
-// d = the exact distance (paper Eq. 2, train::PoseDistance) from the pose to the nearest of a set
-// of training poses, found by brute force at every evaluation. It is what a perfectly trained
-// Pose-NDF would output, so a fit with it bounds what sharper Pose-NDF training can buy. Far too
-// slow for the application (milliseconds per evaluation); the application never links it.
+// d = the exact distance (paper Eq. 2, train::PoseDistance, or the release's mean 1 - |q . q'|)
+// from the pose to the nearest of a set of training poses, found by brute force at every
+// evaluation. It is what a perfectly trained Pose-NDF would output, so a fit with it bounds what
+// better Pose-NDF training can buy. Far too slow for the application (milliseconds per
+// evaluation); the application never links it.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <vector>
 
 #include "bodyfit/fit/pose_prior.h"
+#include "bodyfit/prior/pose_ndf.h"
+#include "posendf_train.h"
 
 namespace bodyfit {
+
+struct ExactDistanceOptions {
+  double weight_scale = 16.0;         // as PoseNdfPriorOptions::weight_scale
+  double seen_joint_l2_scale = 1.0;   // L2 beside d on joints 1..21, as PoseNdfPriorOptions
+  double unseen_joint_l2_scale = 1.0; // L2 on the hands (22, 23)
+  enum class Distance {
+    kEq2,      // sqrt(sum_i w_i / 2 arccos(|q_i . q'_i|)^2), train::PoseDistance with joint_weights
+    kOfficial  // the release's mean_i (1 - |q_i . q'_i|) (scalar residual only)
+  };
+  Distance distance = Distance::kEq2;
+  std::array<double, train::kJoints> joint_weights = UniformJointWeights();  // Eq. 2's w_i
+  // d as 63 residuals (per joint sqrt(w_i / 2) x the half-angle x the axis of the rotation to the
+  // nearest pose's joint), whose Gauss-Newton curvature has full rank, instead of one residual d
+  // (rank 1, as Pose-NDF's f). Same energy. Eq. 2 only.
+  bool vector_residual = false;
+  int projection_steps = 10;  // the network form (below): ProjectPoses steps
+
+  static std::array<double, train::kJoints> UniformJointWeights();
+  // "Larger near the root" (the paper's Eq. 2 weights): each joint's weight grows with the number
+  // of joints its rotation moves (itself and its descendants in the SMPL tree, hands included),
+  // normalised to mean 1 over joints 1..21: spine1 3.4, spine2 3.2, spine3 2.9, collars 1.1,
+  // hips and shoulders 0.9, ..., wrists 0.45, feet and head 0.23.
+  static std::array<double, train::kJoints> RootHeavyJointWeights();
+};
 
 class ExactDistancePrior : public PosePrior {
  public:
   // `manifold`: canonical training poses (train::kPoseValues floats each, joints 1..21).
-  // seen_joint_l2_scale / unseen_joint_l2_scale: as PoseNdfPriorOptions (L2 beside d).
-  // vector_residual: d as 63 residuals (per joint sqrt(1/2) x the half-angle x the axis of the
-  // rotation to the nearest pose's joint), whose Gauss-Newton curvature has full rank, instead of
-  // one residual d (rank 1, as Pose-NDF's f). Same energy.
-  ExactDistancePrior(std::shared_ptr<const std::vector<float>> manifold, double weight_scale,
-                     double seen_joint_l2_scale, double unseen_joint_l2_scale = 1.0, bool vector_residual = false);
-  std::string name() const override { return "exact"; }
+  ExactDistancePrior(std::shared_ptr<const std::vector<float>> manifold, ExactDistanceOptions options);
+  // The vector residual aimed at the pose that Pose-NDF's projection (options.projection_steps
+  // steps, ProjectPoses) reaches from the current pose, instead of the nearest training pose: the
+  // learned field in the full-rank form (its energy is about f^2 where f is a true distance).
+  ExactDistancePrior(std::shared_ptr<const PoseNdf> net, ExactDistanceOptions options);
+  std::string name() const override { return net_ ? "posendf-vector" : "exact"; }
   void AddResidualBlocks(ceres::Problem* problem, double* body_pose, double weight,
                          std::vector<ceres::ResidualBlockId>* ids) const override;
 
  private:
   std::shared_ptr<const std::vector<float>> manifold_;
-  bool vector_residual_;
-  double weight_scale_, seen_l2_, unseen_l2_;
+  std::shared_ptr<const PoseNdf> net_;
+  ExactDistanceOptions options_;
 };
 
 }  // namespace bodyfit
