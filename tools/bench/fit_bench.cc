@@ -10,6 +10,10 @@
 // With --poses-file the poses are held-out mocap poses of a pose set (joints 1..21, hands at rest),
 // each with its own body tilt (the record's global orientation without its heading, so lying and
 // bending poses stay so) under the benchmark's random camera yaw; otherwise presets + LSP fits.
+// Diagnosis priors (tools only, assets/prior/MODEL_CARD.md "A perfect Pose-NDF"): --prior exact
+// (the exact distance to 60,000 training poses, what a perfect Pose-NDF outputs; --exact-vector,
+// --exact-distance), posendf-vector (the learned field in the full-rank form), gmm+exact,
+// gmm+posendf-vector (with --gmm-scale 0: the second prior alone, started from the GMM's means).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
