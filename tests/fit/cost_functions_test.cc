@@ -87,6 +87,16 @@ TEST(CostFunctionsTest, PriorJacobians) {
   ExpectGradientOk(anchor.get(), {p.betas.data()});
 }
 
+TEST(CostFunctionsTest, JointL2IsOneJointsShareOfTheL2Prior) {
+  const Params p(4);
+  std::unique_ptr<ceres::CostFunction> joint(JointL2PriorCostFunctor::Create(4.0, 18));
+  ExpectGradientOk(joint.get(), {p.pose.data()});
+  const double* params[] = {p.pose.data()};
+  double r[3];
+  ASSERT_TRUE(joint->Evaluate(params, r, nullptr));
+  for (int c = 0; c < 3; ++c) EXPECT_DOUBLE_EQ(r[c], 2.0 * p.pose[3 * (18 - 1) + c]);  // sqrt(4) x joint 18's values
+}
+
 TEST(CostFunctionsTest, BendingPenalisesHyperextensionOnly) {
   std::unique_ptr<ceres::CostFunction> bend(BendingPriorCostFunctor::Create(1.0));
   std::vector<double> pose(kBodyPoseSize, 0.0);

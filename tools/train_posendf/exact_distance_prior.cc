@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "exact_distance_prior.h"
 
-#include <ceres/autodiff_cost_function.h>
 #include <ceres/jet.h>
 #include <ceres/problem.h>
 #include <ceres/rotation.h>
@@ -10,6 +9,7 @@
 #include <cmath>
 
 #include "bodyfit/core/error.h"
+#include "bodyfit/fit/cost_functions/pose_l2_prior.h"
 #include "bodyfit/model/body_params.h"
 #include "bodyfit/model/skeleton.h"
 #include "bodyfit/prior/pose_ndf_input.h"
@@ -21,7 +21,6 @@ namespace {
 constexpr int kSeen = 3 * train::kJoints;  // axis-angle values of joints 1..21
 using Options = ExactDistanceOptions;
 
-double ValueOf(double x) { return x; }
 template <int N>
 double ValueOf(const ceres::Jet<double, N>& x) {
   return x.a;
@@ -132,17 +131,6 @@ class ExactDistanceCost : public ceres::SizedCostFunction<kResiduals, kBodyPoseS
   double sqrt_w_;
 };
 
-struct JointL2 {
-  JointL2(double weight, int offset) : sqrt_w(std::sqrt(weight)), offset(offset) {}
-  template <typename T>
-  bool operator()(const T* body_pose, T* residuals) const {
-    for (int c = 0; c < 3; ++c) residuals[c] = sqrt_w * body_pose[offset + c];
-    return true;
-  }
-  double sqrt_w;
-  int offset;
-};
-
 void Validate(const Options& o) {
   BODYFIT_CHECK(o.weight_scale >= 0 && o.seen_joint_l2_scale >= 0 && o.unseen_joint_l2_scale >= 0)
       << "ExactDistancePrior: negative weight";
@@ -197,8 +185,7 @@ void ExactDistancePrior::AddResidualBlocks(ceres::Problem* problem, double* body
   for (int j = 1; j <= kNumBodyJoints; ++j) {
     const double wl2 = weight * (j <= train::kJoints ? options_.seen_joint_l2_scale : options_.unseen_joint_l2_scale);
     if (wl2 <= 0) continue;
-    ids->push_back(problem->AddResidualBlock(
-        new ceres::AutoDiffCostFunction<JointL2, 3, kBodyPoseSize>(new JointL2(wl2, 3 * (j - 1))), nullptr, body_pose));
+    ids->push_back(problem->AddResidualBlock(JointL2PriorCostFunctor::Create(wl2, j), nullptr, body_pose));
   }
 }
 

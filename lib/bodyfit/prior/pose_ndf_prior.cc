@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "bodyfit/prior/pose_ndf_prior.h"
 
-#include <ceres/autodiff_cost_function.h>
 #include <ceres/problem.h>
 
 #include <algorithm>
@@ -10,6 +9,7 @@
 
 #include "bodyfit/core/error.h"
 #include "bodyfit/core/file.h"
+#include "bodyfit/fit/cost_functions/pose_l2_prior.h"
 #include "bodyfit/prior/pose_ndf_cost_function.h"
 #include "bodyfit/prior/pose_ndf_io.h"
 
@@ -18,21 +18,6 @@
 #endif
 
 namespace bodyfit {
-namespace {
-
-// residual (3) = sqrt(w) theta_j for one body joint j (axis-angle, rad); block body_pose (69).
-struct JointL2CostFunctor {
-  JointL2CostFunctor(double weight, int offset) : sqrt_w(std::sqrt(weight)), offset(offset) {}
-  template <typename T>
-  bool operator()(const T* body_pose, T* residuals) const {
-    for (int c = 0; c < 3; ++c) residuals[c] = sqrt_w * body_pose[offset + c];
-    return true;
-  }
-  double sqrt_w;
-  int offset;
-};
-
-}  // namespace
 
 void PoseNdfPriorOptions::Validate() const {
   BODYFIT_CHECK(std::isfinite(weight_scale) && weight_scale >= 0)
@@ -59,16 +44,11 @@ void PoseNdfPrior::AddResidualBlocks(ceres::Problem* problem, double* body_pose,
   const double w_seen = weight * options_.seen_joint_l2_scale;
   if (w_seen > 0)
     for (int j : net_->architecture().joints)
-      ids->push_back(problem->AddResidualBlock(
-          new ceres::AutoDiffCostFunction<JointL2CostFunctor, 3, kBodyPoseSize>(
-              new JointL2CostFunctor(w_seen, 3 * (j - 1))),
-          nullptr, body_pose));
+      ids->push_back(problem->AddResidualBlock(JointL2PriorCostFunctor::Create(w_seen, j), nullptr, body_pose));
   const double w_l2 = weight * options_.unseen_joint_l2_scale;
   if (w_l2 <= 0) return;
   for (int j : unseen_joints_)
-    ids->push_back(problem->AddResidualBlock(
-        new ceres::AutoDiffCostFunction<JointL2CostFunctor, 3, kBodyPoseSize>(new JointL2CostFunctor(w_l2, 3 * (j - 1))),
-        nullptr, body_pose));
+    ids->push_back(problem->AddResidualBlock(JointL2PriorCostFunctor::Create(w_l2, j), nullptr, body_pose));
 }
 
 std::shared_ptr<const PoseNdfPrior> LoadPoseNdfPrior(const std::string& path, const PoseNdfPriorOptions& options) {
