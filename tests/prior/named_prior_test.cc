@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Priors by name (`--prior NAME`): every shipped prior loads from assets/prior/, "auto" picks the
-// GMM, the GMMs offer start poses, and a missing weights file is an error that names it.
+// GMM, the GMMs (and Pose-NDF, from the GMMs) offer start poses, and a missing weights file is an error that names it.
 #include "bodyfit/prior/named_prior.h"
 
 #include <gtest/gtest.h>
@@ -38,7 +38,12 @@ TEST(NamedPrior, GmmsOfferTheirMeansAsStartsAndDiffer) {
   double diff = 0;
   for (int i = 0; i < kBodyPoseSize; ++i) diff += std::abs(a[0][i] - o[0][i]);
   EXPECT_GT(diff, 1e-3);  // two different files, not one loaded twice
-  EXPECT_TRUE(LoadNamedPosePrior("posendf").prior->StartPoses().empty());
+  // Pose-NDF starts from the matching GMM's means (NamedPriorOptions::posendf_gmm_starts).
+  EXPECT_EQ(LoadNamedPosePrior("posendf").prior->StartPoses(), a);
+  EXPECT_EQ(LoadNamedPosePrior("posendf-open").prior->StartPoses(), o);
+  NamedPriorOptions no_starts;
+  no_starts.posendf_gmm_starts = false;
+  EXPECT_TRUE(LoadNamedPosePrior("posendf", no_starts).prior->StartPoses().empty());
 }
 
 TEST(NamedPrior, BadNamesAndMissingFilesAreErrors) {

@@ -12,8 +12,8 @@
 // bending poses stay so) under the benchmark's random camera yaw; otherwise presets + LSP fits.
 // Diagnosis priors (tools only, assets/prior/MODEL_CARD.md "A perfect Pose-NDF"): --prior exact
 // (the exact distance to 60,000 training poses, what a perfect Pose-NDF outputs; --exact-vector,
-// --exact-distance), posendf-vector (the learned field in the full-rank form), gmm+exact,
-// gmm+posendf-vector (with --gmm-scale 0: the second prior alone, started from the GMM's means).
+// --exact-distance) and gmm+exact (with --gmm-scale 0: the exact field alone, started from the
+// GMM's means).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
@@ -159,7 +159,7 @@ int RunBench(int argc, char** argv) {
   std::string poses_file, split = "test";
   int max_poses = 0;
   double prior_scale = 0;
-  app.add_option("--prior", prior)->check(CLI::IsMember({"l2", "none", "posendf", "posendf-open", "gmm", "gmm-open", "gmm+posendf", "exact", "gmm+exact", "posendf-vector", "gmm+posendf-vector"}));
+  app.add_option("--prior", prior)->check(CLI::IsMember({"l2", "none", "posendf", "posendf-open", "gmm", "gmm-open", "gmm+posendf", "exact", "gmm+exact"}));
   double mix = 1.0;
   app.add_option("--mix", mix, "gmm+posendf: Pose-NDF weight scale relative to its own default");
   double gmm_scale = 1.0;
@@ -172,7 +172,14 @@ int RunBench(int argc, char** argv) {
   app.add_option("--prior-file", prior_file, "Weights for --prior posendf/posendf-open/gmm (default: the shipped ones)");
   app.add_option("--prior-scale", prior_scale,
                  "weight_scale of the Pose-NDF or GMM prior (default: PoseNdfPriorOptions / GmmPriorOptions)");
-  double ndf_l2 = 1.0;  // as bodyfit fit
+  double ndf_l2 = -1.0;  // < 0: as bodyfit fit (NamedPriorOptions)
+  std::string ndf_form = "projection";
+  app.add_option("--posendf-form", ndf_form,
+                 "Pose-NDF's residual: projection (the shipped setting) or distance (one residual f, the first "
+                 "session's; with --prior-scale 16 --posendf-l2 1 --posendf-starts 0 as then)")
+      ->check(CLI::IsMember({"projection", "distance"}));
+  bool ndf_starts = true;
+  app.add_option("--posendf-starts", ndf_starts, "Pose-NDF: start also from the matching GMM's means (1/0)");
   bool exact_vector = false;
   app.add_flag("--exact-vector", exact_vector, "--prior exact: the distance as 63 residuals (full-rank curvature)");
   std::string exact_distance = "eq2";
@@ -180,9 +187,6 @@ int RunBench(int argc, char** argv) {
                  "--prior exact: eq2 (paper Eq. 2, all joint weights 1), eq2-root (weights larger near the root) or "
                  "official (the release's mean 1 - |q . q'|)")
       ->check(CLI::IsMember({"eq2", "eq2-root", "official"}));
-  int projection_steps = 10;
-  app.add_option("--projection-steps", projection_steps,
-                 "--prior posendf-vector: Pose-NDF projection steps that find the target of the vector residual");
   app.add_option("--posendf-l2", ndf_l2, "PoseNdfPriorOptions::seen_joint_l2_scale (L2 beside Pose-NDF)");
   app.add_option("--poses-file", poses_file, "Draw the poses from this pose set (.bps) instead of presets + LSP");
   app.add_option("--split", split, "Split of --poses-file")->check(CLI::IsMember({"train", "validation", "test"}));
@@ -210,13 +214,14 @@ int RunBench(int argc, char** argv) {
   prior_options.file = prior_file;
   prior_options.weight_scale = prior_scale;
   if (ndf_l2 >= 0) prior_options.posendf_l2 = ndf_l2;
+  prior_options.posendf_projection = ndf_form == "projection";
+  prior_options.posendf_gmm_starts = ndf_starts;
   // --prior exact: the exact distance to the training poses (the oracle that Pose-NDF learns);
   // the training poses of --poses-file (else of the shipped all set), weight scale as Pose-NDF's.
   ExactDistanceOptions exact_options;
   exact_options.weight_scale = prior_scale > 0 ? prior_scale : PoseNdfPriorOptions().weight_scale;
-  exact_options.seen_joint_l2_scale = ndf_l2;
+  exact_options.seen_joint_l2_scale = ndf_l2 >= 0 ? ndf_l2 : 1.0;
   exact_options.vector_residual = exact_vector;
-  exact_options.projection_steps = projection_steps;
   if (exact_distance == "official") exact_options.distance = ExactDistanceOptions::Distance::kOfficial;
   if (exact_distance == "eq2-root") exact_options.joint_weights = ExactDistanceOptions::RootHeavyJointWeights();
   auto exact_prior = [&]() {
@@ -224,26 +229,18 @@ int RunBench(int argc, char** argv) {
     return std::make_shared<ExactDistancePrior>(std::make_shared<const std::vector<float>>(LoadTrainManifold(path)),
                                                 exact_options);
   };
-  auto ndf_vector_prior = [&]() {
-    const std::string path = prior_file.empty() ? DefaultPoseNdfPath() : prior_file;
-    return std::make_shared<ExactDistancePrior>(LoadPoseNdfPrior(path)->network(), exact_options);
-  };
-  if (prior == "gmm+posendf" || prior == "gmm+exact" || prior == "gmm+posendf-vector") {
+  if (prior == "gmm+posendf" || prior == "gmm+exact") {
     // The shipped GMM x --gmm-scale, plus Pose-NDF (--prior-file, --prior-scale, --posendf-l2 apply
     // to it) or the exact distance, x --mix.
     std::shared_ptr<const PosePrior> second;
     if (prior == "gmm+exact")
       second = exact_prior();
-    else if (prior == "gmm+posendf-vector")
-      second = ndf_vector_prior();
     else
       second = LoadNamedPosePrior("posendf", prior_options).prior;
     std::vector<SumPosePrior::Member> members = {{LoadNamedPosePrior("gmm").prior, gmm_scale}, {second, mix}};
     options.pose_prior = std::make_shared<SumPosePrior>(members, prior);
   } else if (prior == "exact") {
     options.pose_prior = exact_prior();
-  } else if (prior == "posendf-vector") {
-    options.pose_prior = ndf_vector_prior();
   } else {
     options.pose_prior = LoadNamedPosePrior(prior, prior_options).prior;
   }

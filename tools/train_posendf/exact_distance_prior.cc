@@ -13,7 +13,7 @@
 #include "bodyfit/model/body_params.h"
 #include "bodyfit/model/skeleton.h"
 #include "bodyfit/prior/pose_ndf_input.h"
-#include "bodyfit/prior/pose_projection.h"
+#include "bodyfit/prior/pose_ndf_projection_cost_function.h"
 
 namespace bodyfit {
 namespace {
@@ -21,92 +21,59 @@ namespace {
 constexpr int kSeen = 3 * train::kJoints;  // axis-angle values of joints 1..21
 using Options = ExactDistanceOptions;
 
-template <int N>
-double ValueOf(const ceres::Jet<double, N>& x) {
-  return x.a;
-}
-
-// Joint i's rotation q (from theta) relative to b_i: rel = conj(s b_i) q with s = sign(q . b_i),
-// so rel_w = |q . b_i| >= 0 and its rotation angle is 2 phi_i, phi_i = arccos(|q . b_i|).
+// Joint i's offset phi_i u_i from the pose b (RotationOffsetFrom: |offset| = phi_i = arccos(|q_i . b_i|)).
 template <typename T>
-void RelativeRotation(const T* theta, const float* b, int i, T* rel) {
-  T q[4];
-  ceres::AngleAxisToQuaternion(theta + 3 * i, q);
-  const float* bi = b + 4 * i;
-  T dot(0.0);
-  for (int c = 0; c < 4; ++c) dot += q[c] * double(bi[c]);
-  const double s = ValueOf(dot) >= 0 ? 1.0 : -1.0;  // value only, no derivative
-  const T conj_b[4] = {T(s * bi[0]), T(-s * bi[1]), T(-s * bi[2]), T(-s * bi[3])};
-  ceres::QuaternionProduct(conj_b, q, rel);
+void JointOffset(const T* theta, const float* b, int i, T* offset) {
+  const double bi[4] = {b[4 * i], b[4 * i + 1], b[4 * i + 2], b[4 * i + 3]};
+  RotationOffsetFrom(bi, theta + 3 * i, offset);
 }
 
 // The scalar distance from theta to the pose b (train::PoseDistance / OfficialPoseDistance for
-// any scalar type, Jets for the gradient). phi_i = atan2(|rel_xyz|, rel_w), stable near 0.
+// any scalar type, Jets for the gradient).
 template <typename T>
 T DistanceToPose(const T* theta, const float* b, const Options& o) {
   T sum(0.0);
   for (int i = 0; i < train::kJoints; ++i) {
-    T rel[4];
-    RelativeRotation(theta, b, i, rel);
-    if (o.distance == Options::Distance::kOfficial) {
-      sum += 1.0 - rel[0];
-    } else {
-      const T v = sqrt(rel[1] * rel[1] + rel[2] * rel[2] + rel[3] * rel[3] + 1e-30);
-      const T phi = atan2(v, rel[0]);
-      sum += 0.5 * o.joint_weights[i] * phi * phi;
-    }
+    T off[3];
+    JointOffset(theta, b, i, off);
+    const T phi2 = off[0] * off[0] + off[1] * off[1] + off[2] * off[2];
+    if (o.distance == Options::Distance::kOfficial)
+      sum += 1.0 - cos(sqrt(phi2 + 1e-30));  // 1 - |q . b|
+    else
+      sum += 0.5 * o.joint_weights[i] * phi2;
   }
   if (o.distance == Options::Distance::kOfficial) return sum / double(train::kJoints);
   return sqrt(sum + 1e-16);
 }
 
-// The vector form (Eq. 2): joint i's 3 residuals sqrt(w_i / 2) phi_i u_i, u_i the axis of rel, so
-// that |r|^2 = d^2.
+// The vector form (Eq. 2): joint i's 3 residuals sqrt(w_i / 2) phi_i u_i, so that |r|^2 = d^2.
 template <typename T>
 void VectorResidualToPose(const T* theta, const float* b, const Options& o, T* r) {
   for (int i = 0; i < train::kJoints; ++i) {
-    T rel[4], aa[3];
-    RelativeRotation(theta, b, i, rel);
-    ceres::QuaternionToAngleAxis(rel, aa);  // 2 phi_i u_i
-    for (int c = 0; c < 3; ++c) r[3 * i + c] = (0.5 * std::sqrt(0.5 * o.joint_weights[i])) * aa[c];
+    JointOffset(theta, b, i, r + 3 * i);
+    for (int c = 0; c < 3; ++c) r[3 * i + c] *= std::sqrt(0.5 * o.joint_weights[i]);
   }
 }
 
 // Scalar form: one residual sqrt(w) d. Vector form: 63 residuals sqrt(w) r. Both: energy w d^2.
-// The target pose b: the nearest training pose (Eq. 2 with the joint weights; brute force), or
-// where Pose-NDF's projection takes the current pose.
+// The target pose b: the nearest training pose (Eq. 2 with the joint weights; brute force).
 template <int kResiduals>
 class ExactDistanceCost : public ceres::SizedCostFunction<kResiduals, kBodyPoseSize> {
  public:
-  ExactDistanceCost(std::shared_ptr<const std::vector<float>> manifold, std::shared_ptr<const PoseNdf> net,
-                    const Options& options, double weight)
-      : manifold_(std::move(manifold)), net_(std::move(net)), options_(options), sqrt_w_(std::sqrt(weight)) {}
+  ExactDistanceCost(std::shared_ptr<const std::vector<float>> manifold, const Options& options, double weight)
+      : manifold_(std::move(manifold)), options_(options), sqrt_w_(std::sqrt(weight)) {}
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const double* theta = parameters[0];
     for (int i = 0; i < kSeen; ++i)
       if (!std::isfinite(theta[i])) return false;
     const BodyQuaternions bq = BodyPoseToQuaternions(theta);
-    std::vector<float> target(train::kPoseValues);
-    const float* b = nullptr;
-    if (net_ == nullptr) {
-      for (int c = 0; c < train::kPoseValues; ++c) target[c] = static_cast<float>(bq[c]);
-      train::CanonicalizePose(target.data());
-      std::vector<int> nearest;
-      train::NearestManifoldDistances(*manifold_, target, 8, options_.joint_weights.data(), &nearest);
-      b = manifold_->data() + size_t(nearest[0]) * train::kPoseValues;
-    } else {
-      std::vector<double> in(net_->input_size());
-      NdfInputFromBodyQuaternions(net_->architecture(), bq, in.data());
-      ProjectionOptions po;
-      po.max_steps = options_.projection_steps;
-      ProjectPoses(*net_, 1, in.data(), po);
-      BodyQuaternions pq = bq;
-      NdfInputToBodyQuaternions(net_->architecture(), in.data(), &pq);
-      for (int c = 0; c < train::kPoseValues; ++c) target[c] = static_cast<float>(pq[c]);
-      train::CanonicalizePose(target.data());
-      b = target.data();
-    }
+    std::vector<float> query(train::kPoseValues);
+    for (int c = 0; c < train::kPoseValues; ++c) query[c] = static_cast<float>(bq[c]);
+    train::CanonicalizePose(query.data());
+    std::vector<int> nearest;
+    train::NearestManifoldDistances(*manifold_, query, 8, options_.joint_weights.data(), &nearest);
+    const float* b = manifold_->data() + size_t(nearest[0]) * train::kPoseValues;
     using Jet = ceres::Jet<double, kSeen>;
     Jet t[kSeen];
     for (int i = 0; i < kSeen; ++i) t[i] = Jet(theta[i], i);
@@ -126,7 +93,6 @@ class ExactDistanceCost : public ceres::SizedCostFunction<kResiduals, kBodyPoseS
 
  private:
   std::shared_ptr<const std::vector<float>> manifold_;
-  std::shared_ptr<const PoseNdf> net_;
   Options options_;
   double sqrt_w_;
 };
@@ -166,21 +132,14 @@ ExactDistancePrior::ExactDistancePrior(std::shared_ptr<const std::vector<float>>
   Validate(options_);
 }
 
-ExactDistancePrior::ExactDistancePrior(std::shared_ptr<const PoseNdf> net, ExactDistanceOptions options)
-    : net_(std::move(net)), options_(options) {
-  options_.vector_residual = true;
-  BODYFIT_CHECK(net_ != nullptr && options_.projection_steps >= 1) << "ExactDistancePrior: no network";
-  Validate(options_);
-}
-
 void ExactDistancePrior::AddResidualBlocks(ceres::Problem* problem, double* body_pose, double weight,
                                            std::vector<ceres::ResidualBlockId>* ids) const {
   const double w = options_.weight_scale * weight;
   ceres::CostFunction* cost = nullptr;
   if (options_.vector_residual)
-    cost = new ExactDistanceCost<kSeen>(manifold_, net_, options_, w);
+    cost = new ExactDistanceCost<kSeen>(manifold_, options_, w);
   else
-    cost = new ExactDistanceCost<1>(manifold_, net_, options_, w);
+    cost = new ExactDistanceCost<1>(manifold_, options_, w);
   ids->push_back(problem->AddResidualBlock(cost, nullptr, body_pose));
   for (int j = 1; j <= kNumBodyJoints; ++j) {
     const double wl2 = weight * (j <= train::kJoints ? options_.seen_joint_l2_scale : options_.unseen_joint_l2_scale);

@@ -13,7 +13,6 @@
 #include <vector>
 
 #include "bodyfit/fit/pose_prior.h"
-#include "bodyfit/prior/pose_ndf.h"
 #include "posendf_train.h"
 
 namespace bodyfit {
@@ -32,7 +31,6 @@ struct ExactDistanceOptions {
   // nearest pose's joint), whose Gauss-Newton curvature has full rank, instead of one residual d
   // (rank 1, as Pose-NDF's f). Same energy. Eq. 2 only.
   bool vector_residual = false;
-  int projection_steps = 10;  // the network form (below): ProjectPoses steps
 
   static std::array<double, train::kJoints> UniformJointWeights();
   // "Larger near the root" (the paper's Eq. 2 weights): each joint's weight grows with the number
@@ -46,17 +44,13 @@ class ExactDistancePrior : public PosePrior {
  public:
   // `manifold`: canonical training poses (train::kPoseValues floats each, joints 1..21).
   ExactDistancePrior(std::shared_ptr<const std::vector<float>> manifold, ExactDistanceOptions options);
-  // The vector residual aimed at the pose that Pose-NDF's projection (options.projection_steps
-  // steps, ProjectPoses) reaches from the current pose, instead of the nearest training pose: the
-  // learned field in the full-rank form (its energy is about f^2 where f is a true distance).
-  ExactDistancePrior(std::shared_ptr<const PoseNdf> net, ExactDistanceOptions options);
-  std::string name() const override { return net_ ? "posendf-vector" : "exact"; }
+  // (The learned field in the vector form is the library's: PoseNdfPriorOptions::Residual::kProjection.)
+  std::string name() const override { return "exact"; }
   void AddResidualBlocks(ceres::Problem* problem, double* body_pose, double weight,
                          std::vector<ceres::ResidualBlockId>* ids) const override;
 
  private:
   std::shared_ptr<const std::vector<float>> manifold_;
-  std::shared_ptr<const PoseNdf> net_;
   ExactDistanceOptions options_;
 };
 

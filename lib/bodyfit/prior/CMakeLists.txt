@@ -5,6 +5,7 @@
 add_library(bodyfit_prior STATIC
   pose_ndf.cc
   pose_ndf_cost_function.cc
+  pose_ndf_projection_cost_function.cc
   pose_ndf_input.cc
   pose_ndf_io.cc
   pose_ndf_kernels_generic.cc

@@ -25,7 +25,10 @@ NamedPrior LoadNamedPosePrior(const std::string& name, const NamedPriorOptions& 
     BODYFIT_CHECK(FileExists(path)) << path << ": no Pose-NDF weights; pass --prior-file FILE.bpn or --prior l2";
     PoseNdfPriorOptions po;
     po.seen_joint_l2_scale = options.posendf_l2;
-    if (options.weight_scale > 0) po.weight_scale = options.weight_scale;
+    po.weight_scale = options.weight_scale > 0 ? options.weight_scale : options.posendf_weight_scale;
+    if (options.posendf_projection) po.residual = PoseNdfPriorOptions::Residual::kProjection;
+    const std::string gmm_path = out.name == "posendf" ? DefaultGmmPath() : OpenGmmPath();
+    if (options.posendf_gmm_starts && FileExists(gmm_path)) po.start_poses = LoadGmmPosePrior(gmm_path)->StartPoses();
     out.prior = LoadPoseNdfPrior(path, po);  // const, shared by all people and threads
   } else if (out.name == "gmm" || out.name == "gmm-open") {
     const std::string path = !options.file.empty() ? options.file : out.name == "gmm" ? DefaultGmmPath() : OpenGmmPath();

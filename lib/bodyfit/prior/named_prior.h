@@ -14,9 +14,18 @@ namespace bodyfit {
 struct NamedPriorOptions {
   std::string file;           // weights file; empty: the shipped default of that prior
   double weight_scale = 0.0;  // > 0 overrides the prior's weight_scale (tuning)
-  // L2 beside f for Pose-NDF (PoseNdfPriorOptions::seen_joint_l2_scale): 1 measured better than a
-  // pure distance field in fit_bench on held-out mocap poses (assets/prior/MODEL_CARD.md).
-  double posendf_l2 = 1.0;
+  // Pose-NDF as `--prior posendf` / `posendf-open` run it: the best setting measured in fit_bench
+  // on held-out mocap poses (assets/prior/MODEL_CARD.md, "Pose-NDF in projection form"): the
+  // projection residual (PoseNdfPriorOptions::Residual::kProjection) at weight_scale 256 with L2
+  // beside it at 0.1, and the fit also starting from the matching GMM's component means (gmm8 for
+  // posendf, gmm8_open for posendf-open; none if that file is missing). PA-MPJPE 85 -> 42 mm
+  // (clean) against the first session's setting (one residual f at 16, L2 1, no starts), which
+  // posendf_projection = false, posendf_weight_scale = 16, posendf_l2 = 1, posendf_gmm_starts = false
+  // gives.
+  bool posendf_projection = true;
+  double posendf_weight_scale = 256.0;  // used unless weight_scale > 0
+  double posendf_l2 = 0.1;              // PoseNdfPriorOptions::seen_joint_l2_scale
+  bool posendf_gmm_starts = true;
 };
 
 struct NamedPrior {

@@ -12,6 +12,7 @@
 #include "bodyfit/fit/cost_functions/pose_l2_prior.h"
 #include "bodyfit/prior/pose_ndf_cost_function.h"
 #include "bodyfit/prior/pose_ndf_io.h"
+#include "bodyfit/prior/pose_ndf_projection_cost_function.h"
 
 #ifndef BODYFIT_ASSETS_DIR
 #error "BODYFIT_ASSETS_DIR must be defined by the build"
@@ -26,6 +27,9 @@ void PoseNdfPriorOptions::Validate() const {
       << "Pose-NDF prior options: unseen_joint_l2_scale must be >= 0";
   BODYFIT_CHECK(std::isfinite(seen_joint_l2_scale) && seen_joint_l2_scale >= 0)
       << "Pose-NDF prior options: seen_joint_l2_scale must be >= 0";
+  BODYFIT_CHECK(projection_steps >= 1) << "Pose-NDF prior options: projection_steps must be >= 1";
+  for (const std::vector<double>& p : start_poses)
+    BODYFIT_CHECK(p.size() == size_t(kBodyPoseSize)) << "Pose-NDF prior options: a start pose needs " << kBodyPoseSize << " values";
 }
 
 PoseNdfPrior::PoseNdfPrior(std::shared_ptr<const PoseNdf> net, PoseNdfPriorOptions options)
@@ -39,8 +43,12 @@ PoseNdfPrior::PoseNdfPrior(std::shared_ptr<const PoseNdf> net, PoseNdfPriorOptio
 
 void PoseNdfPrior::AddResidualBlocks(ceres::Problem* problem, double* body_pose, double weight,
                                      std::vector<ceres::ResidualBlockId>* ids) const {
-  ids->push_back(problem->AddResidualBlock(
-      new PoseNdfCostFunction(net_, options_.weight_scale * weight, options_.eval), nullptr, body_pose));
+  const double w = options_.weight_scale * weight;
+  if (options_.residual == PoseNdfPriorOptions::Residual::kProjection)
+    ids->push_back(problem->AddResidualBlock(
+        new PoseNdfProjectionCostFunction(net_, w, options_.projection_steps, options_.eval), nullptr, body_pose));
+  else
+    ids->push_back(problem->AddResidualBlock(new PoseNdfCostFunction(net_, w, options_.eval), nullptr, body_pose));
   const double w_seen = weight * options_.seen_joint_l2_scale;
   if (w_seen > 0)
     for (int j : net_->architecture().joints)

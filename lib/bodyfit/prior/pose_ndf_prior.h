@@ -28,13 +28,24 @@ struct PoseNdfPriorOptions {
   // (0 = pure Pose-NDF). f is one scalar residual, so its Gauss-Newton curvature has rank 1 (only
   // across the manifold); a little L2 keeps the along-manifold directions determined.
   double seen_joint_l2_scale = 0.0;
+  // The form of the f term. kDistance: one residual sqrt(weight_scale w) f (PoseNdfCostFunction).
+  // kProjection: 3 residuals per joint towards the pose that `projection_steps` steps of
+  // Pose-NDF's projection reach (PoseNdfProjectionCostFunction), about the same energy with
+  // full-rank Gauss-Newton curvature. `--prior posendf` uses kProjection (NamedPriorOptions).
+  enum class Residual { kDistance, kProjection };
+  Residual residual = Residual::kDistance;
+  int projection_steps = 10;
+  // Body poses (kBodyPoseSize values each) that the fit also starts from (PosePrior::StartPoses).
+  // `--prior posendf` passes the matching GMM's component means (NamedPriorOptions).
+  std::vector<std::vector<double>> start_poses;
   PoseNdfEvalOptions eval;  // float arithmetic by default
 
   // Throws Error naming the invalid option.
   void Validate() const;
 };
 
-// Energy for a stage weight w: weight_scale * w * f(q(theta))^2 (PoseNdfCostFunction) +
+// Energy for a stage weight w: weight_scale * w * f(q(theta))^2 (PoseNdfCostFunction, or about
+// that in projection form) + seen_joint_l2_scale * w * sum over the network's joints |theta_j|^2 +
 // unseen_joint_l2_scale * w * sum over unseen joints |theta_j|^2. Residual blocks on body_pose only.
 class PoseNdfPrior : public PosePrior {
  public:
@@ -42,7 +53,9 @@ class PoseNdfPrior : public PosePrior {
   std::string name() const override { return "posendf"; }
   void AddResidualBlocks(ceres::Problem* problem, double* body_pose, double weight,
                          std::vector<ceres::ResidualBlockId>* ids) const override;
+  std::vector<std::vector<double>> StartPoses() const override { return options_.start_poses; }
   const std::shared_ptr<const PoseNdf>& network() const { return net_; }
+  const PoseNdfPriorOptions& options() const { return options_; }
 
  private:
   std::shared_ptr<const PoseNdf> net_;
