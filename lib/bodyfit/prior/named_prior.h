@@ -38,7 +38,8 @@ const std::vector<std::string>& PosePriorNames();
 
 // auto = the best prior measured on held-out mocap poses that is shipped: the GMM (PA-MPJPE 23 mm
 // clean / 45 mm with an occluded limb with the fit's default starts, 32 / 58 mm with one start,
-// against 85 / 121 mm for our Pose-NDF and 90 / 127 mm for L2), then Pose-NDF, then L2.
+// against 42 / 79 mm for our Pose-NDF in its shipped setting and 90 / 127 mm for L2), then
+// Pose-NDF, then L2.
 // "gmm-open" / "posendf-open": trained without non-commercial data. Throws Error naming a missing
 // or broken weights file.
 NamedPrior LoadNamedPosePrior(const std::string& name, const NamedPriorOptions& options = {});
