@@ -283,6 +283,30 @@ void ApplyActivation(const Activation& a, const MatF& z, MatF* y, MatF* dy) {
   }
 }
 
+
+// One dense layer (the encoder's and the distance MLP's): z = W x + b, y = act(z), dy = act'(z).
+void DenseForward(const float* params, const PoseNdfTensor& W, const PoseNdfTensor& B, const Activation& act,
+                  const MatF& x, MatF* z, MatF* y, MatF* dy) {
+  ConstRowMapF w(params + W.offset, W.shape[0], W.shape[1]);
+  Eigen::Map<const Eigen::VectorXf> b(params + B.offset, B.shape[0]);
+  z->noalias() = w * x;
+  z->colwise() += b;
+  ApplyActivation(act, *z, y, dy);
+}
+
+// Back through that layer, given g = dL/dy: dz = g .* dy, dL/dW += dz x^T, dL/db += sum over poses
+// of dz, and (when gx is not null) gx = dL/dx = W^T dz.
+void DenseBackward(const float* params, float* grad, const PoseNdfTensor& W, const PoseNdfTensor& B, const MatF& g,
+                   const MatF& dy, const MatF& x, MatF* dz, MatF* gx) {
+  *dz = g.cwiseProduct(dy);
+  RowMapF gw(grad + W.offset, W.shape[0], W.shape[1]);
+  gw.noalias() += *dz * x.transpose();
+  Eigen::Map<Eigen::VectorXf>(grad + B.offset, B.shape[0]) += dz->rowwise().sum();
+  if (gx == nullptr) return;
+  ConstRowMapF w(params + W.offset, W.shape[0], W.shape[1]);
+  gx->noalias() = w.transpose() * *dz;
+}
+
 }  // namespace
 
 struct Trainer::Cache {
@@ -321,14 +345,9 @@ void Trainer::ForwardBatch(int n, const float* poses) {
     c.enc_x[j].topRows(4) = P.middleRows(4 * j, 4);
     if (a.parents[j] >= 0) c.enc_x[j].bottomRows(k) = c.enc_a[a.parents[j]][L - 1];
     const MatF* x = &c.enc_x[j];
-    for (int l = 0; l < L; ++l) {
-      const PoseNdfTensor& W = layout_[t++];
-      const PoseNdfTensor& B = layout_[t++];
-      ConstRowMapF w(params_.data() + W.offset, W.shape[0], W.shape[1]);
-      Eigen::Map<const Eigen::VectorXf> b(params_.data() + B.offset, B.shape[0]);
-      z.noalias() = w * *x;
-      z.colwise() += b;
-      ApplyActivation(a.encoder_activation, z, &c.enc_a[j][l], &c.enc_d[j][l]);
+    for (int l = 0; l < L; ++l, t += 2) {
+      DenseForward(params_.data(), layout_[t], layout_[t + 1], a.encoder_activation, *x, &z, &c.enc_a[j][l],
+                   &c.enc_d[j][l]);
       x = &c.enc_a[j][l];
     }
   }
@@ -338,14 +357,9 @@ void Trainer::ForwardBatch(int n, const float* poses) {
   c.dist_a.resize(D);
   c.dist_d.resize(D);
   const MatF* x = &c.dist_x;
-  for (int l = 0; l < D; ++l) {
-    const PoseNdfTensor& W = layout_[t++];
-    const PoseNdfTensor& B = layout_[t++];
-    ConstRowMapF w(params_.data() + W.offset, W.shape[0], W.shape[1]);
-    Eigen::Map<const Eigen::VectorXf> b(params_.data() + B.offset, B.shape[0]);
-    z.noalias() = w * *x;
-    z.colwise() += b;
-    ApplyActivation(l + 1 == D ? a.output_activation : a.hidden_activation, z, &c.dist_a[l], &c.dist_d[l]);
+  for (int l = 0; l < D; ++l, t += 2) {
+    DenseForward(params_.data(), layout_[t], layout_[t + 1], l + 1 == D ? a.output_activation : a.hidden_activation,
+                 *x, &z, &c.dist_a[l], &c.dist_d[l]);
     x = &c.dist_a[l];
   }
 }
@@ -359,15 +373,9 @@ void Trainer::BackwardBatch(int n, const float* df, float* grad) {
   MatF g = Eigen::Map<const Eigen::RowVectorXf>(df, n);  // dL/d output (1 x n)
   MatF dz, gx;
   for (int l = D - 1; l >= 0; --l) {
-    const PoseNdfTensor& B = layout_[--t];
-    const PoseNdfTensor& W = layout_[--t];
-    dz = g.cwiseProduct(c.dist_d[l]);
-    const MatF& x = l == 0 ? c.dist_x : c.dist_a[l - 1];
-    RowMapF gw(grad + W.offset, W.shape[0], W.shape[1]);
-    gw.noalias() += dz * x.transpose();
-    Eigen::Map<Eigen::VectorXf>(grad + B.offset, B.shape[0]) += dz.rowwise().sum();
-    ConstRowMapF w(params_.data() + W.offset, W.shape[0], W.shape[1]);
-    gx.noalias() = w.transpose() * dz;
+    t -= 2;
+    DenseBackward(params_.data(), grad, layout_[t], layout_[t + 1], g, c.dist_d[l], l == 0 ? c.dist_x : c.dist_a[l - 1],
+                  &dz, &gx);
     g.swap(gx);
   }
   // g = dL/d dist_x (J*k x n)
@@ -377,18 +385,11 @@ void Trainer::BackwardBatch(int n, const float* df, float* grad) {
   for (int j = J - 1; j >= 0; --j) {
     MatF gj = c.enc_dfeat[j];
     for (int l = L - 1; l >= 0; --l) {
-      const PoseNdfTensor& W = layout_[size_t(j) * 2 * L + 2 * l];
-      const PoseNdfTensor& B = layout_[size_t(j) * 2 * L + 2 * l + 1];
-      dz = gj.cwiseProduct(c.enc_d[j][l]);
-      const MatF& x = l == 0 ? c.enc_x[j] : c.enc_a[j][l - 1];
-      RowMapF gw(grad + W.offset, W.shape[0], W.shape[1]);
-      gw.noalias() += dz * x.transpose();
-      Eigen::Map<Eigen::VectorXf>(grad + B.offset, B.shape[0]) += dz.rowwise().sum();
-      if (l > 0 || a.parents[j] >= 0) {
-        ConstRowMapF w(params_.data() + W.offset, W.shape[0], W.shape[1]);
-        gx.noalias() = w.transpose() * dz;
-        gj.swap(gx);
-      }
+      const size_t tw = size_t(j) * 2 * L + 2 * l;
+      const bool need_gx = l > 0 || a.parents[j] >= 0;  // the first layer of a root joint: input only
+      DenseBackward(params_.data(), grad, layout_[tw], layout_[tw + 1], gj, c.enc_d[j][l],
+                    l == 0 ? c.enc_x[j] : c.enc_a[j][l - 1], &dz, need_gx ? &gx : nullptr);
+      if (need_gx) gj.swap(gx);
     }
     if (a.parents[j] >= 0) c.enc_dfeat[a.parents[j]] += gj.bottomRows(k);
   }
