@@ -6,29 +6,21 @@
 #include <zip.h>
 
 #include <cstring>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
-namespace bodyfit::testing {
+#include "bodyfit/model/npy.h"
 
-inline std::string ShapeText(const std::vector<size_t>& shape) {
-  std::ostringstream out;
-  out << '(';
-  for (size_t i = 0; i < shape.size(); ++i) out << (i ? ", " : "") << shape[i];
-  if (shape.size() == 1) out << ',';
-  out << ')';
-  return out.str();
-}
+namespace bodyfit::testing {
 
 // .npy version 1.0 with raw little-endian data bytes.
 inline std::string NpyRaw(const std::string& descr, const std::vector<size_t>& shape,
                    const std::string& data, bool fortran = false) {
   std::string header = "{'descr': '" + descr +
                        "', 'fortran_order': " + (fortran ? "True" : "False") +
-                       ", 'shape': " + ShapeText(shape) + ", }";
+                       ", 'shape': " + NpyShapeText(shape) + ", }";
   const size_t unpadded = 10 + header.size() + 1;
   header.append((64 - unpadded % 64) % 64, ' ');
   header += '\n';

@@ -294,7 +294,9 @@ std::vector<double> FortranToRowMajor(const std::vector<double>& in,
   return out;
 }
 
-std::string ShapeText(const std::vector<size_t>& shape) {
+}  // namespace
+
+std::string NpyShapeText(const std::vector<size_t>& shape) {
   std::ostringstream out;
   out << '(';
   for (size_t i = 0; i < shape.size(); ++i) out << (i ? ", " : "") << shape[i];
@@ -303,9 +305,7 @@ std::string ShapeText(const std::vector<size_t>& shape) {
   return out.str();
 }
 
-}  // namespace
-
-std::string NpyArray::ShapeString() const { return ShapeText(shape); }
+std::string NpyArray::ShapeString() const { return NpyShapeText(shape); }
 
 NpyArray ParseNpy(const std::string& bytes, const std::string& source) {
   return ParseNpy(bytes.data(), bytes.size(), source);
@@ -334,18 +334,18 @@ NpyArray ParseNpy(const char* bytes, size_t size, const std::string& source) {
   size_t count = 1;
   for (const size_t dim : header.shape) {
     BODYFIT_CHECK(dim == 0 || count <= std::numeric_limits<size_t>::max() / type.itemsize / dim)
-        << source << ": shape " << ShapeText(header.shape) << " is too large";
+        << source << ": shape " << NpyShapeText(header.shape) << " is too large";
     count *= dim;
   }
   const size_t data_start = header_start + header_length;
   const size_t data_bytes = size - data_start;
   const size_t needed = count * type.itemsize;
   BODYFIT_CHECK(data_bytes >= needed)
-      << source << ": truncated data: shape " << ShapeText(header.shape) << " of '" << header.descr
+      << source << ": truncated data: shape " << NpyShapeText(header.shape) << " of '" << header.descr
       << "' needs " << needed << " bytes, " << data_bytes << " present";
   BODYFIT_CHECK(data_bytes == needed)
       << source << ": " << data_bytes - needed << " unexpected bytes after the data of shape "
-      << ShapeText(header.shape) << " of '" << header.descr << "'";
+      << NpyShapeText(header.shape) << " of '" << header.descr << "'";
 
   NpyArray array;
   array.descr = header.descr;

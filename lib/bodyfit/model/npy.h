@@ -31,6 +31,9 @@ struct NpyArray {
   std::string ShapeString() const;
 };
 
+// A shape as a .npy header spells it (a Python tuple): "(3, 4)", "(5,)", "()".
+std::string NpyShapeText(const std::vector<size_t>& shape);
+
 // Parses the bytes of one .npy file. `source` names it in error messages: every problem throws
 // Error("<source>: <problem>"), e.g. "model.npz: key 'f': truncated data: ...".
 NpyArray ParseNpy(const std::string& bytes, const std::string& source);
