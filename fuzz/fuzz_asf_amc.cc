@@ -7,13 +7,10 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace bodyfit;
-  const std::string text = fuzz::Bytes(data, size);
-  const size_t split = text.find("\n===\n");
-  const std::string asf = text.substr(0, split);
-  const std::string amc = split == std::string::npos ? std::string() : text.substr(split + 5);
+  const fuzz::TwoFiles in = fuzz::SplitTwoFiles(data, size);  // ASF, AMC
   fuzz::Expect([&] {
-    const AsfSkeleton skeleton = ParseAsf(asf, "fuzz.asf");
-    const AmcClip clip = ParseAmc(amc, "fuzz.amc", skeleton);
+    const AsfSkeleton skeleton = ParseAsf(in.first, "fuzz.asf");
+    const AmcClip clip = ParseAmc(in.second, "fuzz.amc", skeleton);
     AsfAmcToMotion(skeleton, clip, 120.0);
   });
   return 0;

@@ -7,13 +7,10 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace bodyfit;
-  const std::string text = fuzz::Bytes(data, size);
-  const size_t split = text.find("\n===\n");
-  const std::string character_text = text.substr(0, split);
-  const std::string motion_text = split == std::string::npos ? std::string() : text.substr(split + 5);
+  const fuzz::TwoFiles in = fuzz::SplitTwoFiles(data, size);  // character, motion
   fuzz::Expect([&] {
-    const DeepMimicCharacter character = ParseDeepMimicCharacter(character_text, "fuzz_character.txt");
-    const DeepMimicClip clip = ParseDeepMimicMotion(motion_text, "fuzz_motion.txt", character);
+    const DeepMimicCharacter character = ParseDeepMimicCharacter(in.first, "fuzz_character.txt");
+    const DeepMimicClip clip = ParseDeepMimicMotion(in.second, "fuzz_motion.txt", character);
     DeepMimicToMotion(character, clip);
   });
   return 0;

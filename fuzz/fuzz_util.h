@@ -27,6 +27,18 @@ inline uint64_t GetLe(const std::string& s, size_t offset, int n) {
   return v;
 }
 
+// Two-file inputs (skeleton + motion, character + motion): the first file's text, a line "===",
+// the second's. No such line: all of it is the first file, the second is empty.
+struct TwoFiles {
+  std::string first, second;
+};
+inline TwoFiles SplitTwoFiles(const uint8_t* data, size_t size) {
+  const std::string text = Bytes(data, size);
+  const size_t split = text.find("\n===\n");
+  if (split == std::string::npos) return {text, std::string()};
+  return {text.substr(0, split), text.substr(split + 5)};
+}
+
 // Runs `parse`, swallowing bodyfit::Error only.
 template <typename F>
 void Expect(F&& parse) {
