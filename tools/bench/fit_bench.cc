@@ -224,11 +224,14 @@ int RunBench(int argc, char** argv) {
   exact_options.vector_residual = exact_vector;
   if (exact_distance == "official") exact_options.distance = ExactDistanceOptions::Distance::kOfficial;
   if (exact_distance == "eq2-root") exact_options.joint_weights = ExactDistanceOptions::RootHeavyJointWeights();
-  auto exact_prior = [&]() {
+  // The training poses, read once for --prior exact and --diag.
+  std::shared_ptr<const std::vector<float>> manifold;
+  auto train_poses = [&]() {
     const std::string path = poses_file.empty() ? std::string("build/pose_sets/pose_set_all.bps") : poses_file;
-    return std::make_shared<ExactDistancePrior>(std::make_shared<const std::vector<float>>(LoadTrainManifold(path)),
-                                                exact_options);
+    if (!manifold) manifold = std::make_shared<const std::vector<float>>(LoadTrainManifold(path));
+    return manifold;
   };
+  auto exact_prior = [&]() { return std::make_shared<ExactDistancePrior>(train_poses(), exact_options); };
   if (prior == "gmm+posendf" || prior == "gmm+exact") {
     // The shipped GMM x --gmm-scale, plus Pose-NDF (--prior-file, --prior-scale, --posendf-l2 apply
     // to it) or the exact distance, x --mix.
@@ -267,8 +270,8 @@ int RunBench(int argc, char** argv) {
     return net.Evaluate(in.data(), nullptr);
   };
   // The true distance (paper Eq. 2) of a fitted pose to the nearest of 60,000 train poses.
-  std::vector<float> train_manifold;
-  if (diag && !poses_file.empty()) train_manifold = LoadTrainManifold(poses_file);
+  const std::vector<float> no_poses;
+  const std::vector<float>& train_manifold = diag && !poses_file.empty() ? *train_poses() : no_poses;
   auto canonical = [](const std::array<double, kBodyPoseSize>& body_pose, std::vector<float>* out) {
     const BodyQuaternions bq = BodyPoseToQuaternions(body_pose.data());
     float q[train::kPoseValues];
