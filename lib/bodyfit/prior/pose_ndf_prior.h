@@ -17,7 +17,8 @@ struct PoseNdfPriorOptions {
   // Pose-NDF's distance is half the sum over joints of the geodesic distance between unit
   // quaternions, i.e. about a quarter of the summed joint angle (rad) by which a pose is off the
   // manifold, so 16 w f^2 charges an off-manifold angle what the L2 prior w |theta|^2 charged for
-  // the same angle away from rest. To be re-tuned with `bodyfit bench` once trained weights exist.
+  // the same angle away from rest. `--prior posendf` uses 256 with the projection residual, tuned
+  // with fit_bench on the trained weights (NamedPriorOptions, assets/prior/MODEL_CARD.md).
   double weight_scale = 16.0;
   // Body joints that the network does not see (the hands, SMPL joints 22 and 23, for the released
   // layout) get the L2 prior |theta_j|^2 at this fraction of the stage weight, so they stay
