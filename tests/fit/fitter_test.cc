@@ -203,6 +203,21 @@ TEST(FitterTest, RefinesAnExternalEstimate) {
   EXPECT_LT(r2.mean_error_px, 1.5);
 }
 
+// An init placed behind the camera: Ceres cannot evaluate any stage (every point projects from
+// behind), so the fit is a failure with the optimiser's reason, not a result of zeros.
+TEST(FitterTest, AFailedOptimiserIsAFailureNotAResult) {
+  const BodyParams truth = Truth("walking", 0, 4.0);
+  FitInput input = MakeInput(truth);
+  BodyParams init = truth;
+  init.transl[2] = -4.0;
+  input.init = &init;
+  const FitResult r = FitBody(Model(), input, FitOptions());
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.message.find("optimiser failed"), std::string::npos) << r.message;
+  ASSERT_FALSE(r.attempts.empty());
+  EXPECT_TRUE(r.attempts[0].failed);
+}
+
 TEST(FitterTest, NanKeypointsAreReported) {
   FitInput input = MakeInput(Truth("rest", 0, 4.0));
   input.keypoints(3, 0) = std::nan("");

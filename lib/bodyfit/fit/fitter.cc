@@ -124,6 +124,11 @@ class StageRunner {
     report.final_energy = 2.0 * summary.final_cost;
     report.iterations = static_cast<int>(summary.iterations.size()) - 1;
     report.termination = ceres::TerminationTypeToString(summary.termination_type);
+    if (summary.termination_type == ceres::FAILURE || !std::isfinite(report.final_energy) ||
+        report.final_energy < 0.0) {
+      report.failed = true;
+      report.message = summary.message;
+    }
     report.seconds = SecondsSince(t0);
     if (energies != nullptr) {
       energies->clear();
@@ -154,7 +159,14 @@ struct Attempt {
   BodyParams params;
   FitAttempt report;
   std::map<std::string, double> energies;
+  std::string failure;  // the first failed stage and Ceres' reason
 };
+
+// Attempt a beats b: a working optimisation beats a failed one, then the lower final energy.
+bool Better(const Attempt& a, const Attempt& b) {
+  if (a.report.failed != b.report.failed) return !a.report.failed;
+  return a.report.final_energy < b.report.final_energy;
+}
 
 Attempt RunAttempt(StageRunner* runner, const std::vector<FitStage>& stages, const BodyParams& start,
                    const std::string& orientation, Clock::time_point t0, double max_seconds) {
@@ -167,6 +179,11 @@ Attempt RunAttempt(StageRunner* runner, const std::vector<FitStage>& stages, con
         runner->Run(stages[s], &a.params, max_seconds - SecondsSince(t0), last ? &a.energies : nullptr));
   }
   a.report.final_energy = a.report.stages.back().final_energy;
+  for (const StageReport& r : a.report.stages)
+    if (r.failed) {
+      a.report.failed = true;
+      if (a.failure.empty()) a.failure = r.name + ": " + r.message;
+    }
   return a;
 }
 
@@ -295,7 +312,7 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   auto best_of = [&](size_t from, size_t to) {
     size_t b = from;
     for (size_t a = from + 1; a < to; ++a)
-      if (attempts[a].report.final_energy < attempts[b].report.final_energy) b = a;
+      if (Better(attempts[a], attempts[b])) b = a;
     return b;
   };
   const size_t best_first = best_of(0, attempts.size());
@@ -316,7 +333,7 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
     const size_t turned_from = attempts.size();
     run_starts(TurnAround(model, first), first_name == "front" ? "back" : "front");
     const size_t best_turned = best_of(turned_from, attempts.size());
-    const bool turned_won = attempts[best_turned].report.final_energy < attempts[best_first].report.final_energy;
+    const bool turned_won = Better(attempts[best_turned], attempts[best_first]);
     best = turned_won ? best_turned : best_first;
     const size_t loser = turned_won ? best_first : best_turned;
     char buffer[200];
@@ -328,6 +345,11 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
     result.flip_decision = first_name + " (flip test not needed)";
   }
   for (const Attempt& a : attempts) result.attempts.push_back(a.report);
+  if (attempts[best].report.failed) {
+    result.message = "the optimiser failed (" + attempts[best].failure + ")";
+    result.seconds = SecondsSince(t0);
+    return result;
+  }
   result.params = attempts[best].params;
   result.stages = attempts[best].report.stages;
   result.energies = attempts[best].energies;

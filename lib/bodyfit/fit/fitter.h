@@ -30,12 +30,15 @@ struct StageReport {
   int iterations = 0;
   double seconds = 0.0;
   std::string termination;
+  bool failed = false;   // Ceres could not evaluate the problem (FAILURE): the stage's numbers mean nothing
+  std::string message;   // Ceres' reason, when failed
 };
 
 struct FitAttempt {
   std::string orientation;  // "front" or "back" (initial hypothesis)
   std::string start = "rest";  // start pose: "rest", "init" (--init) or "prior pose K"
   double final_energy = 0.0;
+  bool failed = false;  // some stage's optimiser failed (StageReport::failed)
   std::vector<StageReport> stages;
 };
 
@@ -59,7 +62,8 @@ struct FitResult {
 };
 
 // Fits the model to one person's keypoints. Never throws on hard data (a person that cannot be
-// fitted gives ok = false and a message); throws Error only for invalid options.
+// fitted gives ok = false and a message; so does a fit whose optimiser failed in every attempt,
+// e.g. a body placed behind the camera); throws Error only for invalid options.
 FitResult FitBody(const BodyModel& model, const FitInput& input, const FitOptions& options);
 
 }  // namespace bodyfit
