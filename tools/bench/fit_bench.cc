@@ -169,6 +169,14 @@ int RunBench(int argc, char** argv) {
   app.add_option("--prior-weights", prior_weights, "Pose-prior weight of each annealed stage (overrides)");
   int prior_starts = -1;
   app.add_option("--prior-starts", prior_starts, "FitOptions::prior_starts (default: the library's)");
+  DepthHypothesisOptions hyp;
+  int hyp_enabled = -1;
+  app.add_option("--hypotheses", hyp_enabled, "Limb-depth hypotheses on (1) or off (0) (default: the library's)");
+  app.add_option("--hyp-after", hyp.after_stages, "DepthHypothesisOptions::after_stages");
+  app.add_option("--hyp-screen", hyp.screen, "DepthHypothesisOptions::screen");
+  app.add_option("--hyp-iterations", hyp.screen_iterations, "DepthHypothesisOptions::screen_iterations");
+  app.add_option("--hyp-refine", hyp.refine, "DepthHypothesisOptions::refine");
+  app.add_option("--hyp-lean", hyp.torso_lean, "DepthHypothesisOptions::torso_lean (1/0)");
   app.add_option("--prior-file", prior_file, "Weights for --prior posendf/posendf-open/gmm (default: the shipped ones)");
   app.add_option("--prior-scale", prior_scale,
                  "weight_scale of the Pose-NDF or GMM prior (default: PoseNdfPriorOptions / GmmPriorOptions)");
@@ -248,6 +256,11 @@ int RunBench(int argc, char** argv) {
     options.pose_prior = LoadNamedPosePrior(prior, prior_options).prior;
   }
   if (prior_starts >= 0) options.prior_starts = prior_starts;
+  {
+    const bool enabled = hyp_enabled < 0 ? options.hypotheses.enabled : hyp_enabled != 0;
+    options.hypotheses = hyp;
+    options.hypotheses.enabled = enabled;
+  }
   for (size_t i = 0; i + 1 < options.stages.size() && i < prior_weights.size(); ++i)
     options.stages[i + 1].pose_prior_weight = prior_weights[i];
   for (FitStage& s : options.stages) {

@@ -1,6 +1,7 @@
 add_library(bodyfit_fit STATIC
   body_evaluator.cc
   camera_init.cc
+  depth_hypotheses.cc
   fit_options.cc
   fitter.cc
   model_points.cc

@@ -54,6 +54,9 @@ void FitOptions::Validate() const {
   BODYFIT_CHECK(min_confidence >= 0 && min_confidence <= 1) << "--min-confidence must be in [0, 1]";
   BODYFIT_CHECK(init_weight >= 0 && std::isfinite(init_weight)) << "--init-weight must be >= 0";
   BODYFIT_CHECK(prior_starts >= 0) << "fit options: prior_starts must be >= 0";
+  BODYFIT_CHECK(hypotheses.after_stages >= 1 && hypotheses.screen >= 1 && hypotheses.refine >= 1 &&
+                hypotheses.screen_iterations >= 0)
+      << "fit options: depth hypotheses need after_stages, screen and refine >= 1";
   BODYFIT_CHECK(max_seconds > 0) << "fit options: max_seconds must be > 0";
   BODYFIT_CHECK(min_torso_points >= 2 && min_torso_points <= 4) << "fit options: min_torso_points must be 2..4";
 }

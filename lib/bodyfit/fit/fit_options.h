@@ -31,6 +31,22 @@ struct FitStage {
 
 enum class FlipMode { kAuto, kAlways, kNever };
 
+// Limb-depth hypotheses (fit/depth_hypotheses.h), per start: after the first `after_stages` stages
+// (the camera stage counts) the fitted configuration and each single-part hypothesis (one limb's
+// bones mirrored in depth, or with torso_lean the upper body leaning the other way) that moves a
+// joint by more than 3 cm run `screen_iterations` of the next stage (at most `screen` of them);
+// the parts whose mirror lowered the energy are combined into one more candidate; the `refine`
+// lowest run the remaining stages, and the lowest final energy wins (with the other starts and
+// orientations).
+struct DepthHypothesisOptions {
+  bool enabled = false;
+  int after_stages = 3;
+  bool torso_lean = true;
+  int screen = 14;
+  int screen_iterations = 5;
+  int refine = 2;
+};
+
 struct FitOptions {
   // Camera stage, then four annealed stages with falling prior weights (SMPLify's schedule shape:
   // pose 404 -> 404 -> 57.4 -> 4.78 and shape 100 -> 50 -> 10 -> 5 as residual weights; here as
@@ -62,6 +78,7 @@ struct FitOptions {
   // then the front/back test runs from the winner. Costs one fit per start. 4 measured: PA-MPJPE
   // 38.7 -> 22.1 mm on held-out mocap poses with the GMM (README "Fitting"); 0 = one start.
   int prior_starts = 4;
+  DepthHypothesisOptions hypotheses;
   // Pose prior; nullptr means the L2 prior.
   std::shared_ptr<const PosePrior> pose_prior;
 

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "bodyfit/fit/body_evaluator.h"
@@ -13,6 +14,7 @@
 #include "bodyfit/fit/cost_functions/bending_prior.h"
 #include "bodyfit/fit/cost_functions/reprojection_error.h"
 #include "bodyfit/fit/cost_functions/shape_prior.h"
+#include "bodyfit/fit/depth_hypotheses.h"
 #include "bodyfit/fit/losses.h"
 #include "bodyfit/model/lbs.h"
 
@@ -47,15 +49,24 @@ class StageRunner {
         depth0_(depth0),
         gm_(options.sigma) {}
 
-  // Runs `stage` from `p` (in place). Returns the report; fills `energies` with per-term energies.
-  StageReport Run(const FitStage& stage, BodyParams* p, double seconds_left, std::map<std::string, double>* energies) {
-    StageReport report;
-    report.name = stage.name;
-    const Clock::time_point t0 = Clock::now();
-    Body25Evaluator evaluator(model_, points_);
-    ceres::Problem::Options problem_options;
-    problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    ceres::Problem problem(problem_options);
+  // The stage's problem over the parameter arrays of *p (which must outlive it).
+  struct StageProblem {
+    StageProblem(const BodyModel& model, const Body25ModelPoints& points) : evaluator(model, points) {
+      ceres::Problem::Options problem_options;
+      problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+      problem = std::make_unique<ceres::Problem>(problem_options);
+    }
+    Body25Evaluator evaluator;
+    std::unique_ptr<ceres::Problem> problem;
+    TermBlocks terms;
+    std::vector<std::unique_ptr<ceres::LossFunction>> losses;
+  };
+
+  std::unique_ptr<StageProblem> Build(const FitStage& stage, BodyParams* p) {
+    auto sp = std::make_unique<StageProblem>(model_, points_);
+    ceres::Problem& problem = *sp->problem;
+    TermBlocks& terms = sp->terms;
+    std::vector<std::unique_ptr<ceres::LossFunction>>& losses = sp->losses;
     p->betas.resize(kNumBetas, 0.0);
     double* go = p->global_orient.data();
     double* pose = p->body_pose.data();
@@ -65,8 +76,6 @@ class StageRunner {
     problem.AddParameterBlock(pose, kBodyPoseSize);
     problem.AddParameterBlock(betas, kNumBetas);
     problem.AddParameterBlock(transl, kTranslSize);
-    TermBlocks terms;
-    std::vector<std::unique_ptr<ceres::LossFunction>> losses;
     for (int i = 0; i < kBody25NumPoints; ++i) {
       const double conf = input_.keypoints(i, 2);
       const double w = stage.data_weight * conf * points_[i].weight;
@@ -74,8 +83,8 @@ class StageRunner {
       if (stage.torso_only && !IsTorsoPoint(i)) continue;
       losses.push_back(std::make_unique<ceres::ScaledLoss>(&gm_, w, ceres::DO_NOT_TAKE_OWNERSHIP));
       terms.groups["data"].push_back(problem.AddResidualBlock(
-          new ReprojectionCostFunction(&evaluator, input_.camera, i, input_.keypoints(i, 0), input_.keypoints(i, 1),
-                                       pixel_scale_),
+          new ReprojectionCostFunction(&sp->evaluator, input_.camera, i, input_.keypoints(i, 0),
+                                       input_.keypoints(i, 1), pixel_scale_),
           losses.back().get(), go, pose, betas, transl));
     }
     if (stage.optimize_pose && stage.pose_prior_weight > 0)
@@ -100,15 +109,42 @@ class StageRunner {
         terms.groups["init_anchor"].push_back(problem.AddResidualBlock(
             BlockAnchorCostFunctor<kNumBetas>::Create(options_.init_weight, b0.data()), nullptr, betas));
     }
-    if (terms.groups["data"].empty()) {
-      report.termination = "no data points";
-      return report;
-    }
     if (!stage.optimize_orient) problem.SetParameterBlockConstant(go);
     if (!stage.optimize_pose) problem.SetParameterBlockConstant(pose);
     if (!stage.optimize_shape) problem.SetParameterBlockConstant(betas);
     if (!stage.optimize_transl) problem.SetParameterBlockConstant(transl);
+    return sp;
+  }
 
+  // The energy of `stage` at each candidate (no optimisation); +inf where it cannot be evaluated.
+  std::vector<double> Energies(const FitStage& stage, const std::vector<BodyParams>& candidates) {
+    BodyParams scratch = candidates.empty() ? BodyParams() : candidates[0];
+    const std::unique_ptr<StageProblem> sp = Build(stage, &scratch);
+    std::vector<double> energies;
+    for (const BodyParams& c : candidates) {
+      scratch.global_orient = c.global_orient;
+      scratch.body_pose = c.body_pose;
+      std::copy(c.betas.begin(), c.betas.begin() + std::min<size_t>(c.betas.size(), kNumBetas), scratch.betas.begin());
+      scratch.transl = c.transl;
+      double cost = 0.0;
+      const bool ok = sp->problem->Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+      energies.push_back(ok && std::isfinite(cost) ? 2.0 * cost : std::numeric_limits<double>::infinity());
+    }
+    return energies;
+  }
+
+  // Runs `stage` from `p` (in place). Returns the report; fills `energies` with per-term energies.
+  StageReport Run(const FitStage& stage, BodyParams* p, double seconds_left, std::map<std::string, double>* energies) {
+    StageReport report;
+    report.name = stage.name;
+    const Clock::time_point t0 = Clock::now();
+    const std::unique_ptr<StageProblem> sp = Build(stage, p);
+    ceres::Problem& problem = *sp->problem;
+    const TermBlocks& terms = sp->terms;
+    if (terms.groups.count("data") == 0) {
+      report.termination = "no data points";
+      return report;
+    }
     ceres::Solver::Options solver_options;
     solver_options.linear_solver_type = ceres::DENSE_QR;
     solver_options.max_num_iterations = stage.max_iterations;
@@ -168,23 +204,141 @@ bool Better(const Attempt& a, const Attempt& b) {
   return a.report.final_energy < b.report.final_energy;
 }
 
+// Runs stages [from, to) on `a` (in place), appending their reports; the last stage of the list
+// also fills the per-term energies.
+void RunStages(StageRunner* runner, const std::vector<FitStage>& stages, size_t from, size_t to, Attempt* a,
+               Clock::time_point t0, double max_seconds) {
+  for (size_t s = from; s < to; ++s) {
+    const bool last = s + 1 == stages.size();
+    a->report.stages.push_back(
+        runner->Run(stages[s], &a->params, max_seconds - SecondsSince(t0), last ? &a->energies : nullptr));
+  }
+}
+
+void Finish(Attempt* a) {
+  a->report.final_energy = a->report.stages.back().final_energy;
+  for (const StageReport& r : a->report.stages)
+    if (r.failed) {
+      a->report.failed = true;
+      if (a->failure.empty()) a->failure = r.name + ": " + r.message;
+    }
+}
+
 Attempt RunAttempt(StageRunner* runner, const std::vector<FitStage>& stages, const BodyParams& start,
                    const std::string& orientation, Clock::time_point t0, double max_seconds) {
   Attempt a;
   a.params = start;
   a.report.orientation = orientation;
-  for (size_t s = 0; s < stages.size(); ++s) {
-    const bool last = s + 1 == stages.size();
-    a.report.stages.push_back(
-        runner->Run(stages[s], &a.params, max_seconds - SecondsSince(t0), last ? &a.energies : nullptr));
-  }
-  a.report.final_energy = a.report.stages.back().final_energy;
-  for (const StageReport& r : a.report.stages)
-    if (r.failed) {
-      a.report.failed = true;
-      if (a.failure.empty()) a.failure = r.name + ": " + r.message;
-    }
+  RunStages(runner, stages, 0, stages.size(), &a, t0, max_seconds);
+  Finish(&a);
   return a;
+}
+
+// Largest distance (m) between corresponding joints of two bodies.
+double JointDistance(const BodyModel& model, const BodyParams& a, const BodyParams& b) {
+  const PosedBody pa = PoseBody(model, a, false), pb = PoseBody(model, b, false);
+  return (pa.joints - pb.joints).rowwise().norm().maxCoeff();
+}
+
+// One start with limb-depth hypotheses (FitOptions::hypotheses): the stages up to the branch point
+// once; then every single-part hypothesis (DepthHypothesis: one limb's mirrors, the lean) that
+// moves some joint by more than 3 cm runs a few iterations of the next stage; the parts whose
+// mirror lowered the energy are combined into one more candidate; the `refine` lowest run the
+// remaining stages. Returns the refined attempts; appends the screened hypotheses to *reports.
+std::vector<Attempt> RunWithHypotheses(const BodyModel& model, StageRunner* runner, const std::vector<FitStage>& stages,
+                                       const BodyParams& start, const std::string& orientation,
+                                       const std::string& start_name, const DepthHypothesisOptions& options,
+                                       Clock::time_point t0, double max_seconds,
+                                       std::vector<HypothesisReport>* reports) {
+  const size_t branch = static_cast<size_t>(options.after_stages);
+  Attempt prefix;
+  prefix.params = start;
+  prefix.report.orientation = orientation;
+  prefix.report.start = start_name;
+  RunStages(runner, stages, 0, branch, &prefix, t0, max_seconds);
+  const FitStage& next = stages[branch];
+  FitStage short_stage = next;
+  short_stage.max_iterations = std::min(options.screen_iterations, next.max_iterations);
+
+  struct Candidate {
+    DepthHypothesis hypothesis;
+    Attempt attempt;
+    double score = 0.0;
+    double screen_energy = std::numeric_limits<double>::infinity();
+    double final_energy = std::nan("");
+  };
+  std::vector<Candidate> screened;
+  auto screen = [&](const DepthHypothesis& h, const BodyParams& params) {
+    Candidate c;
+    c.hypothesis = h;
+    c.attempt = prefix;
+    c.attempt.params = params;
+    if (!h.identity()) c.attempt.report.start = start_name + " / " + h.Name();
+    c.score = runner->Energies(next, {params})[0];
+    const StageReport r = runner->Run(short_stage, &c.attempt.params, max_seconds - SecondsSince(t0), nullptr);
+    c.attempt.report.stages.push_back(r);
+    if (!r.failed) c.screen_energy = r.final_energy;
+    screened.push_back(std::move(c));
+  };
+  const std::vector<DepthHypothesis> singles = SingleDepthHypotheses(options.torso_lean);
+  screen(singles[0], prefix.params);
+  for (size_t i = 1; i < singles.size() && static_cast<int>(screened.size()) < options.screen; ++i) {
+    if (SecondsSince(t0) >= max_seconds) break;
+    const BodyParams p = ApplyDepthHypothesis(model, prefix.params, singles[i]);
+    if (JointDistance(model, p, prefix.params) < 0.03) continue;  // the bone lies across the ray
+    screen(singles[i], p);
+  }
+  // The combination of every part whose best mirror beat the fitted configuration.
+  DepthHypothesis combined;
+  double gain[5] = {0, 0, 0, 0, 0};
+  for (size_t k = 1; k < screened.size(); ++k) {
+    const DepthHypothesis& h = screened[k].hypothesis;
+    const double g = screened[0].screen_energy - screened[k].screen_energy;
+    const int part = h.lean_flipped ? 4 : static_cast<int>(std::find_if(h.limb_flips.begin(), h.limb_flips.end(),
+                                                                         [](unsigned f) { return f != 0; }) -
+                                                            h.limb_flips.begin());
+    if (!(g > gain[part])) continue;
+    gain[part] = g;
+    if (part == 4)
+      combined.lean_flipped = true;
+    else
+      combined.limb_flips[part] = h.limb_flips[part];
+  }
+  int parts = 0;
+  for (double g : gain) parts += g > 0;
+  if (parts >= 2 && SecondsSince(t0) < max_seconds)
+    screen(combined, ApplyDepthHypothesis(model, prefix.params, combined));
+
+  std::vector<size_t> rank(screened.size());
+  for (size_t i = 0; i < rank.size(); ++i) rank[i] = i;
+  std::stable_sort(rank.begin(), rank.end(),
+                   [&](size_t x, size_t y) { return screened[x].screen_energy < screened[y].screen_energy; });
+  FitStage rest_of_next = next;
+  rest_of_next.max_iterations = std::max(0, next.max_iterations - short_stage.max_iterations);
+  std::vector<FitStage> tail = {rest_of_next};
+  tail.insert(tail.end(), stages.begin() + branch + 1, stages.end());
+  std::vector<Attempt> refined;
+  for (size_t r = 0; r < rank.size() && static_cast<int>(r) < options.refine; ++r) {
+    if (r > 0 && SecondsSince(t0) >= max_seconds) break;
+    Candidate& c = screened[rank[r]];
+    Attempt a = c.attempt;
+    RunStages(runner, tail, 0, tail.size(), &a, t0, max_seconds);
+    // RunStages fills the energies only when it runs the list's last stage: that is tail's.
+    Finish(&a);
+    c.final_energy = a.report.final_energy;
+    refined.push_back(std::move(a));
+  }
+  for (const Candidate& c : screened) {
+    HypothesisReport h;
+    h.orientation = orientation;
+    h.start = start_name;
+    h.name = c.hypothesis.Name();
+    h.score = c.score;
+    h.screen_energy = c.screen_energy;
+    h.final_energy = c.final_energy;
+    reports->push_back(h);
+  }
+  return refined;
 }
 
 double MeanError(const BodyModel& model, const Body25ModelPoints& points, const FitInput& input,
@@ -299,11 +453,21 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
       if (poses[k].size() == kBodyPoseSize) starts.emplace_back("prior pose " + std::to_string(k), poses[k]);
   }
   std::vector<Attempt> attempts;
+  // Limb-depth hypotheses branch off after the early stages (with --init only when the branch
+  // point falls inside its shorter stage list).
+  const bool with_hypotheses = options.hypotheses.enabled &&
+                               static_cast<size_t>(options.hypotheses.after_stages) < used_stages.size();
   auto run_starts = [&](const BodyParams& base, const std::string& orientation) {
     for (size_t i = 0; i < starts.size(); ++i) {
       if (i > 0 && SecondsSince(t0) >= options.max_seconds) break;  // the given start always runs
       BodyParams s = base;
       std::copy(starts[i].second.begin(), starts[i].second.end(), s.body_pose.begin());
+      if (with_hypotheses) {
+        for (Attempt& a : RunWithHypotheses(model, &runner, used_stages, s, orientation, starts[i].first,
+                                            options.hypotheses, t0, options.max_seconds, &result.hypotheses))
+          attempts.push_back(std::move(a));
+        continue;
+      }
       attempts.push_back(RunAttempt(&runner, used_stages, s, orientation, t0, options.max_seconds));
       attempts.back().report.start = starts[i].first;
     }

@@ -42,6 +42,18 @@ struct FitAttempt {
   std::vector<StageReport> stages;
 };
 
+// One limb-depth hypothesis tried (FitOptions::hypotheses): its score at the branch point, its
+// energy after the screening iterations (NaN when not screened) and its final energy (NaN when
+// not refined).
+struct HypothesisReport {
+  std::string orientation;
+  std::string start;
+  std::string name;  // DepthHypothesis::Name()
+  double score = 0.0;
+  double screen_energy = 0.0;
+  double final_energy = 0.0;
+};
+
 struct FitResult {
   bool ok = false;
   std::string message;  // why not, when !ok
@@ -54,7 +66,8 @@ struct FitResult {
   std::map<std::string, double> energies;  // final energy per term (sum of rho / squared residuals)
   double final_energy = 0.0;
   std::vector<StageReport> stages;         // of the winning attempt
-  std::vector<FitAttempt> attempts;        // one per front/back hypothesis tried
+  std::vector<FitAttempt> attempts;        // one per start, hypothesis and orientation refined
+  std::vector<HypothesisReport> hypotheses;  // the screened limb-depth hypotheses
   std::string flip_decision;               // e.g. "front (only)", "back won: 12.1 < 40.3"
   double initial_depth = 0.0;
   double seconds = 0.0;

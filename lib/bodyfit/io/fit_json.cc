@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "bodyfit/io/fit_json.h"
 
+#include <cmath>
+
 #include "bodyfit/keypoints/layouts.h"
 #include "bodyfit/model/skeleton.h"
 
@@ -55,6 +57,17 @@ nlohmann::json FitResultToJson(const FitResult& r, const FitInput& input, const 
   for (const FitAttempt& a : r.attempts)
     attempts.push_back({{"orientation", a.orientation}, {"start", a.start}, {"final_energy", a.final_energy}});
   j["flip"] = {{"decision", r.flip_decision}, {"attempts", attempts}};
+  // Limb-depth hypotheses screened (FitOptions::hypotheses); null where a stage did not run.
+  auto number = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  json hypotheses = json::array();
+  for (const HypothesisReport& h : r.hypotheses)
+    hypotheses.push_back({{"orientation", h.orientation},
+                          {"start", h.start},
+                          {"name", h.name},
+                          {"score", number(h.score)},
+                          {"screen_energy", number(h.screen_energy)},
+                          {"final_energy", number(h.final_energy)}});
+  j["hypotheses"] = hypotheses;
   j["initial_depth"] = r.initial_depth;
   j["time_s"] = r.seconds;
   j["warnings"] = r.warnings;
