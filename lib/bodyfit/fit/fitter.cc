@@ -146,7 +146,7 @@ class StageRunner {
       return report;
     }
     ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::DENSE_QR;
+    solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
     solver_options.max_num_iterations = stage.max_iterations;
     solver_options.max_solver_time_in_seconds = std::max(1e-3, seconds_left);
     solver_options.function_tolerance = 1e-7;
