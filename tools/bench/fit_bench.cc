@@ -169,6 +169,8 @@ int RunBench(int argc, char** argv) {
   app.add_option("--prior-weights", prior_weights, "Pose-prior weight of each annealed stage (overrides)");
   int prior_starts = -1;
   app.add_option("--prior-starts", prior_starts, "FitOptions::prior_starts (default: the library's)");
+  double unseen_ankle = -1.0;
+  app.add_option("--unseen-ankle", unseen_ankle, "FitOptions::unseen_ankle_weight (default: the library's)");
   DepthHypothesisOptions hyp;
   int hyp_enabled = -1;
   app.add_option("--hypotheses", hyp_enabled, "Limb-depth hypotheses on (1) or off (0) (default: the library's)");
@@ -256,6 +258,7 @@ int RunBench(int argc, char** argv) {
     options.pose_prior = LoadNamedPosePrior(prior, prior_options).prior;
   }
   if (prior_starts >= 0) options.prior_starts = prior_starts;
+  if (unseen_ankle >= 0) options.unseen_ankle_weight = unseen_ankle;
   {
     const bool enabled = hyp_enabled < 0 ? options.hypotheses.enabled : hyp_enabled != 0;
     options.hypotheses = hyp;

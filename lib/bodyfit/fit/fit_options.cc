@@ -53,6 +53,8 @@ void FitOptions::Validate() const {
   BODYFIT_CHECK(sigma > 0 && std::isfinite(sigma)) << "fit options: sigma must be > 0";
   BODYFIT_CHECK(min_confidence >= 0 && min_confidence <= 1) << "--min-confidence must be in [0, 1]";
   BODYFIT_CHECK(init_weight >= 0 && std::isfinite(init_weight)) << "--init-weight must be >= 0";
+  BODYFIT_CHECK(unseen_ankle_weight >= 0 && std::isfinite(unseen_ankle_weight))
+      << "fit options: unseen_ankle_weight must be >= 0";
   BODYFIT_CHECK(prior_starts >= 0) << "fit options: prior_starts must be >= 0";
   BODYFIT_CHECK(hypotheses.after_stages >= 1 && hypotheses.screen >= 1 && hypotheses.refine >= 1 &&
                 hypotheses.screen_iterations >= 0)

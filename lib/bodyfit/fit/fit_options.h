@@ -69,6 +69,9 @@ struct FitOptions {
   FlipMode flip = FlipMode::kAuto;
   double flip_shoulder_ratio = 0.45;
   double flip_error_fraction = 0.04;
+  // Energy weight of an L2 pull to the neutral pose on each ankle whose foot points (big toe,
+  // small toe, heel) are all missing, in every stage that moves the pose; 0 = off.
+  double unseen_ankle_weight = 0.0;
   // Weight of the soft anchor to an external initial estimate (--init), on pose and shape.
   double init_weight = 10.0;
   // Bound on the solver time of one fit (all stages, both orientations), seconds.

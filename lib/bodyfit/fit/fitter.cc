@@ -12,6 +12,7 @@
 #include "bodyfit/fit/camera_init.h"
 #include "bodyfit/fit/cost_functions/anchor.h"
 #include "bodyfit/fit/cost_functions/bending_prior.h"
+#include "bodyfit/fit/cost_functions/pose_l2_prior.h"
 #include "bodyfit/fit/cost_functions/reprojection_error.h"
 #include "bodyfit/fit/cost_functions/shape_prior.h"
 #include "bodyfit/fit/depth_hypotheses.h"
@@ -92,6 +93,18 @@ class StageRunner {
     if (stage.optimize_pose && stage.bending_weight > 0)
       terms.groups["bending"].push_back(
           problem.AddResidualBlock(BendingPriorCostFunctor::Create(stage.bending_weight), nullptr, pose));
+    // An ankle whose foot points are all unseen (17-point inputs) only has the pose prior to hold
+    // it, and drifts to tiptoe: keep it near the neutral pose.
+    if (stage.optimize_pose && options_.unseen_ankle_weight > 0)
+      for (const auto& [ankle, toe, small_toe, heel] :
+           {std::array<int, 4>{kLeftAnkle, body25::kLBigToe, body25::kLSmallToe, body25::kLHeel},
+            std::array<int, 4>{kRightAnkle, body25::kRBigToe, body25::kRSmallToe, body25::kRHeel}}) {
+        bool seen = false;
+        for (int k : {toe, small_toe, heel}) seen = seen || input_.keypoints(k, 2) >= options_.min_confidence;
+        if (!seen)
+          terms.groups["unseen_ankle"].push_back(problem.AddResidualBlock(
+              JointL2PriorCostFunctor::Create(options_.unseen_ankle_weight, ankle), nullptr, pose));
+      }
     if (stage.optimize_shape && stage.shape_weight > 0)
       terms.groups["shape"].push_back(
           problem.AddResidualBlock(ShapePriorCostFunctor::Create(stage.shape_weight), nullptr, betas));
