@@ -1,4 +1,5 @@
 add_library(bodyfit_fit STATIC
+  bench_metrics.cc
   body_evaluator.cc
   camera_init.cc
   fit_options.cc
