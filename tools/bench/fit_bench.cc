@@ -14,6 +14,11 @@
 // (the exact distance to 60,000 training poses, what a perfect Pose-NDF outputs; --exact-vector,
 // --exact-distance) and gmm+exact (with --gmm-scale 0: the exact field alone, started from the
 // GMM's means).
+//
+//   fit_bench --suite hard [--report-set report|tune] [--cases N] [--hard-conditions detector,clean,...]
+//             [--write-cases DIR] [--json FILE] (+ the prior and start flags above)
+// The hard benchmark (hard_suite.h; README "Hard benchmark"): held-out poses, cameras from every
+// side and from above, detector-like keypoints, limb depth flips and more metrics.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
@@ -36,6 +41,7 @@
 #include "bodyfit/prior/pose_ndf_input.h"
 #include "bodyfit/prior/pose_ndf_prior.h"
 #include "exact_distance_prior.h"
+#include "hard_suite.h"
 #include "posendf_train.h"
 
 namespace bodyfit {
@@ -203,12 +209,28 @@ int RunBench(int argc, char** argv) {
   app.add_option("--pose-scale", pose_scale, "Multiply the stage pose-prior weights (tuning)");
   app.add_option("--shape-scale", shape_scale, "Multiply the stage shape weights (tuning)");
   app.add_option("--bend-scale", bend_scale, "Multiply the stage bending weights (tuning)");
+  std::string suite = "default";
+  app.add_option("--suite", suite, "default (the in-distribution benchmark above) or hard (README \"Hard benchmark\")")
+      ->check(CLI::IsMember({"default", "hard"}));
+  HardSuiteOptions hard;
+  app.add_option("--report-set", hard.report_set, "--suite hard: the report set (default) or the tune set")
+      ->check(CLI::IsMember({"report", "tune"}));
+  app.add_option("--cases", hard.cases, "--suite hard: cases (pose, shape, camera), each fitted in every condition");
+  app.add_option("--hard-conditions", hard.conditions,
+                 "--suite hard: only these conditions (detector, detector-occluded, studio14, clean)")
+      ->delimiter(',');
+  app.add_option("--write-cases", hard.cases_dir,
+                 "--suite hard: write each fit's keypoints (OpenPose JSON) and intrinsics JSON here, and "
+                 "commands.txt to re-run them with bodyfit fit");
   CLI11_PARSE(app, argc, argv);
+  // The hard suite measures what users get: the library's default prior unless --prior says otherwise.
+  if (suite == "hard" && app.count("--prior") == 0) prior = "gmm";
 
   const BodyModel model = LoadBodyModel(model_path);
   const Body25ModelPoints points = MakeBody25ModelPoints(model);
   const std::vector<NamedPose> poses =
-      poses_file.empty() ? LoadPoses(shared) : LoadSetPoses(poses_file, split, max_poses, seed);
+      suite == "hard" ? std::vector<NamedPose>()
+                      : (poses_file.empty() ? LoadPoses(shared) : LoadSetPoses(poses_file, split, max_poses, seed));
   FitOptions options;
   NamedPriorOptions prior_options;
   prior_options.file = prior_file;
@@ -254,6 +276,15 @@ int RunBench(int argc, char** argv) {
     s.pose_prior_weight *= prior == "none" ? 0.0 : pose_scale;
     s.shape_weight *= shape_scale;
     s.bending_weight *= bend_scale;
+  }
+
+  if (suite == "hard") {
+    if (!poses_file.empty()) hard.poses_file = poses_file;
+    hard.seed = seed;
+    hard.json_out = json_out;
+    hard.verbose = verbose;
+    hard.prior_name = prior + (prior_starts >= 0 ? " (prior starts " + std::to_string(prior_starts) + ")" : "");
+    return RunHardSuite(hard, model, options);
   }
 
   // Diagnostics: the shipped Pose-NDF and GMM evaluated at the fitted and the true body pose.
