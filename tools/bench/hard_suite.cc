@@ -104,8 +104,9 @@ Category Categorize(const BodyModel& model, const std::array<double, kBodyPoseSi
 }
 
 struct TestPose {
-  std::string name;  // clip name:frame(:mirrored)
+  std::string name;  // clip name:frame(:mirrored); composed poses: "composed <category> legs on <name>"
   std::string source, take;
+  bool composed = false;
   std::array<double, kBodyPoseSize> body_pose{};
   Eigen::Matrix3d tilt = Eigen::Matrix3d::Identity();  // orientation in the +y-up world, heading removed
   Category category = Category::kOther;
@@ -152,11 +153,87 @@ std::vector<TestPose> LoadTestPoses(const BodyModel& model, const std::string& p
   return poses;
 }
 
+// ---- Composed poses: the categories the test split lacks ----
+
+void SetJoint(std::array<double, kBodyPoseSize>* pose, int joint, double x, double y, double z) {
+  double* w = &(*pose)[3 * (joint - 1)];
+  w[0] = x, w[1] = y, w[2] = z;
+}
+
+// A pose of `target` (lying, kneeling, sitting or raised knee) built on a mocap pose `base`: its
+// spine, neck, head and arms are kept; the legs (hips, knees, ankles) come from a randomised
+// template, and the body is turned upright (sitting, kneeling: pelvis leaning by -0.3..+0.3 rad
+// about its x axis). Lying keeps the whole pose and turns it onto its back, front or side.
+// Axis-angle about x: hip < 0 swings the thigh forward, knee > 0 flexes (as pose_presets.cc).
+// Templates: sitting on a chair: hips -1.2..-1.75, knees 1.2..1.9; kneeling on both knees: hips
+// 0..-0.4, knees 1.7..2.4, or on one knee: front hip -1.3..-1.7 and knee 1.3..1.8, back hip
+// -0.3..0.2 and knee 1.5..2.0; raised knee: standing hip 0..-0.2 and knee 0..0.3, raised hip
+// -1.1..-1.9 and knee 0.6..2.0. Re-drawn (up to 10 times) until Categorize agrees.
+TestPose ComposePose(const BodyModel& model, Category target, const TestPose& base, std::mt19937_64* rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto U = [&](double a, double b) { return a + (b - a) * unit(*rng); };
+  TestPose p = base;
+  for (int attempt = 0; attempt < 10; ++attempt) {
+    p.body_pose = base.body_pose;
+    p.tilt = AngleAxisToMatrix(Eigen::Vector3d(U(-0.3, 0.3), 0, 0));
+    const bool left_first = unit(*rng) < 0.5;
+    const int h[2] = {left_first ? kLeftHip : kRightHip, left_first ? kRightHip : kLeftHip};
+    const int k[2] = {left_first ? kLeftKnee : kRightKnee, left_first ? kRightKnee : kLeftKnee};
+    const int a[2] = {left_first ? kLeftAnkle : kRightAnkle, left_first ? kRightAnkle : kLeftAnkle};
+    auto out = [&](int hip) { return (hip == kLeftHip ? 1.0 : -1.0) * U(0.0, 0.25); };  // abduction
+    for (int s = 0; s < 2; ++s) SetJoint(&p.body_pose, a[s], U(-0.3, 0.3), U(-0.2, 0.2), 0.0);
+    switch (target) {
+      case Category::kSitting: {
+        const double hip = U(1.2, 1.75), knee = U(1.2, 1.9);
+        for (int s = 0; s < 2; ++s) {
+          SetJoint(&p.body_pose, h[s], -(hip + U(-0.15, 0.15)), 0.0, out(h[s]));
+          SetJoint(&p.body_pose, k[s], knee + U(-0.2, 0.2), 0.0, 0.0);
+        }
+        break;
+      }
+      case Category::kKneeling:
+        if (unit(*rng) < 0.5) {
+          for (int s = 0; s < 2; ++s) {
+            SetJoint(&p.body_pose, h[s], -U(0.0, 0.4), 0.0, out(h[s]));
+            SetJoint(&p.body_pose, k[s], U(1.7, 2.4), 0.0, 0.0);
+          }
+        } else {
+          SetJoint(&p.body_pose, h[0], -U(1.3, 1.7), 0.0, out(h[0]));
+          SetJoint(&p.body_pose, k[0], U(1.3, 1.8), 0.0, 0.0);
+          SetJoint(&p.body_pose, h[1], U(-0.3, 0.2), 0.0, out(h[1]));
+          SetJoint(&p.body_pose, k[1], U(1.5, 2.0), 0.0, 0.0);
+        }
+        break;
+      case Category::kRaisedKnee:
+        p.tilt = base.tilt;
+        SetJoint(&p.body_pose, h[0], -U(0.0, 0.2), 0.0, out(h[0]));
+        SetJoint(&p.body_pose, k[0], U(0.0, 0.3), 0.0, 0.0);
+        SetJoint(&p.body_pose, h[1], -U(1.1, 1.9), 0.0, out(h[1]));
+        SetJoint(&p.body_pose, k[1], U(0.6, 2.0), 0.0, 0.0);
+        break;
+      case Category::kLying: {
+        // Onto the back (+90 deg about x), the front (-90) or a side (+-90 about z), plus a little.
+        const int way = static_cast<int>(unit(*rng) * 4) % 4;
+        const double angle = (way % 2 ? -1.0 : 1.0) * M_PI / 2 + U(-0.2, 0.2);
+        const Eigen::Vector3d axis = way < 2 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitZ();
+        p.tilt = AngleAxisToMatrix(angle * axis) * base.tilt;
+        break;
+      }
+      case Category::kOther: return base;
+    }
+    p.category = Categorize(model, p.body_pose, p.tilt);
+    if (p.category == target) break;
+  }
+  p.composed = true;
+  p.name = std::string("composed ") + CategoryName(target) + " on " + base.name;
+  return p;
+}
+
 // ---- Cases ----
 
 struct HardCase {
   int id = 0;
-  const TestPose* pose = nullptr;
+  TestPose pose;
   bool depth_limb_required = false;
   bool depth_limb = false;  // some limb bone has |dz| > half its length (whether required or not)
   LookAtView view;          // camera + the true body in the camera frame
@@ -178,16 +255,22 @@ std::vector<HardCase> MakeCases(const BodyModel& model, const std::vector<TestPo
     double u = unit(rng);
     int c = 0;
     while (c < kNumCategories - 1 && u >= kCategoryShare[c]) u -= kCategoryShare[c++];
-    if (next[c] >= pools[c].size()) c = kNumCategories - 1;
-    if (next[c] >= pools[c].size()) break;  // no poses left at all
+    // A hard category: half of its cases (and all once its mocap poses are used up) composed on
+    // an "other" pose.
+    const int other = kNumCategories - 1;
+    const bool compose = c != other && (unit(rng) < 0.5 || next[c] >= pools[c].size());
+    if (next[compose ? other : c] >= pools[compose ? other : c].size()) break;  // no poses left
     HardCase hc;
     hc.id = static_cast<int>(cases.size());
-    hc.pose = &poses[pools[c][next[c]++]];
+    if (compose)
+      hc.pose = ComposePose(model, static_cast<Category>(c), poses[pools[other][next[other]++]], &rng);
+    else
+      hc.pose = poses[pools[c][next[c]++]];
     hc.depth_limb_required = unit(rng) < kDepthLimbShare;
     BodyParams world;
-    world.body_pose = hc.pose->body_pose;
+    world.body_pose = hc.pose.body_pose;
     for (double& b : world.betas) b = 0.7 * normal(rng);
-    const Eigen::Vector3d w = RotationMatrixToAngleAxis(hc.pose->tilt);
+    const Eigen::Vector3d w = RotationMatrixToAngleAxis(hc.pose.tilt);
     world.global_orient = {w.x(), w.y(), w.z()};
     LookAtCameraOptions cam;
     cam.min_limb_depth_fraction = hc.depth_limb_required ? kDepthLimbFraction : 0.0;
@@ -330,10 +413,11 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
   const Body25ModelPoints points = MakeBody25ModelPoints(model);
 
   // The mix.
-  int per_category[kNumCategories] = {}, depth = 0, behind = 0;
+  int per_category[kNumCategories] = {}, composed[kNumCategories] = {}, depth = 0, behind = 0;
   std::vector<double> elevations, distances, fovs;
   for (const HardCase& c : cases) {
-    per_category[static_cast<int>(c.pose->category)]++;
+    per_category[static_cast<int>(c.pose.category)]++;
+    composed[static_cast<int>(c.pose.category)] += c.pose.composed;
     depth += c.depth_limb;
     behind += std::abs(c.view.yaw_deg) > 90;
     elevations.push_back(c.view.elevation_deg);
@@ -349,8 +433,8 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
               model.id.c_str());
   std::printf("cases %zu (camera draws that failed: %d): ", cases.size(), camera_failures);
   for (int c = 0; c < kNumCategories; ++c)
-    std::printf("%s %d (of %d)%s", CategoryName(static_cast<Category>(c)), per_category[c], pool_category[c],
-                c + 1 < kNumCategories ? ", " : "; ");
+    std::printf("%s %d (%d composed; mocap pool %d)%s", CategoryName(static_cast<Category>(c)), per_category[c],
+                composed[c], pool_category[c], c + 1 < kNumCategories ? ", " : "; ");
   std::printf("depth-pointing limb %.0f%%, seen from behind %.0f%%, elevation median %.0f deg, distance median "
               "%.1f m, hfov median %.0f deg, image %dx%d\n\n",
               100.0 * depth / std::max<size_t>(1, cases.size()), 100.0 * behind / std::max<size_t>(1, cases.size()),
@@ -433,15 +517,16 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
       cpu.push_back(rec.cpu_ms);
       if (suite.verbose)
         std::printf("  %s %-26s %-18s %-11s yaw %4.0f el %3.0f d %.1f  PA12 %5.0f mm  flips %d  lean %4.1f  %s\n",
-                    CaseStem(c).c_str(), c.pose->name.substr(std::max<size_t>(26, c.pose->name.size()) - 26).c_str(),
+                    CaseStem(c).c_str(), c.pose.name.substr(std::max<size_t>(26, c.pose.name.size()) - 26).c_str(),
                     cond.slug.c_str(),
-                    CategoryName(c.pose->category), c.view.yaw_deg, c.view.elevation_deg, c.view.distance_m,
+                    CategoryName(c.pose.category), c.view.yaw_deg, c.view.elevation_deg, c.view.distance_m,
                     rec.pa12, static_cast<int>(std::count(rec.flips.begin(), rec.flips.end(), 1)), rec.lean_deg,
                     r.ok ? r.flip_decision.c_str() : r.message.c_str());
       nlohmann::json flips = nlohmann::json::object();
       for (int b = 0; b < kNumLimbBones; ++b) flips[LimbBones()[b].name] = rec.flips[b];
-      fits.push_back({{"case", c.id}, {"pose", c.pose->name}, {"source", c.pose->source}, {"take", c.pose->take},
-                      {"category", CategoryName(c.pose->category)}, {"depth_limb", c.depth_limb},
+      fits.push_back({{"case", c.id}, {"pose", c.pose.name}, {"source", c.pose.source}, {"take", c.pose.take},
+                      {"category", CategoryName(c.pose.category)}, {"composed", c.pose.composed},
+                      {"depth_limb", c.depth_limb},
                       {"condition", cond.slug}, {"camera", CameraJson(c)},
                       {"ok", rec.ok}, {"message", rec.message}, {"flip_decision", rec.flip_decision},
                       {"pa_mpjpe_12_mm", rec.pa12}, {"pa_mpjpe_24_mm", rec.pa24}, {"mpjpe_mm", rec.mpjpe},
