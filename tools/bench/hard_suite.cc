@@ -347,6 +347,7 @@ struct FitRecord {
   double fit_to_clean_px = 0, input_to_clean_px = 0;
   int given = 0, outliers = 0;
   double cpu_ms = 0;
+  double error_to_input_px = 0;  // FitResult::mean_error_px (what bodyfit fit prints)
   std::string flip_decision;
 };
 
@@ -377,6 +378,14 @@ void WriteCaseFiles(const std::string& dir, const HardCase& c, const HardConditi
                                                            {"width", k.width}, {"height", k.height}})
                                                    .dump(2) +
                                                "\n");
+  // The true body (smplx names, camera frame), readable by bodyfit fit --init.
+  WriteFileAtomically(dir + "/" + stem + "_truth.json",
+                      nlohmann::json({{"global_orient", c.view.params.global_orient},
+                                      {"body_pose", c.view.params.body_pose},
+                                      {"betas", c.view.params.betas},
+                                      {"transl", c.view.params.transl}})
+                              .dump() +
+                          "\n");
   *list += "build/app/bodyfit fit --keypoints " + dir + "/" + kp_name + " --intrinsics " + dir + "/" + in_name +
            " --image-size " + std::to_string(k.width) + "x" + std::to_string(k.height) + " --out " + dir + "/out/" +
            stem + "_" + cond.slug + "\n";
@@ -445,6 +454,12 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
   std::string case_list;
   nlohmann::json table = nlohmann::json::array(), bones_json = nlohmann::json::array(), fits = nlohmann::json::array();
   std::vector<std::array<int, 2 * kNumLimbBones>> bone_counts;  // per condition: flipped, counted per bone
+  // Per condition and category: PA-MPJPE-12 values, flipped and counted bones.
+  struct CategoryStats {
+    std::vector<double> pa12;
+    int flipped = 0, counted = 0;
+  };
+  std::vector<std::array<CategoryStats, kNumCategories>> by_category(conds.size());
 
   std::printf("| condition | fits | fails | PA-MPJPE-12 mm mean / median | PA-MPJPE-24 mm mean / median | MPJPE mm | "
               "depth flips %% | torso lean deg | leg / arm length ratio | 2D fit to clean px | 2D input to clean px | "
@@ -470,6 +485,7 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
       rec.ok = r.ok;
       rec.message = r.message;
       rec.flip_decision = r.flip_decision;
+      rec.error_to_input_px = r.mean_error_px;
       for (int i = 0; i < 25; ++i) rec.outliers += det.outlier[i] && det.keypoints(i, 2) > 0;
       if (!suite.cases_dir.empty()) WriteCaseFiles(suite.cases_dir, c, cond, det.keypoints, &case_list);
       if (r.ok) {
@@ -506,10 +522,14 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
         arm.push_back(rec.ratios.arm);
         fit2d.push_back(rec.fit_to_clean_px);
         in2d.push_back(rec.input_to_clean_px);
+        CategoryStats& cs = by_category[ci][static_cast<int>(c.pose.category)];
+        cs.pa12.push_back(rec.pa12);
         for (int b = 0; b < kNumLimbBones; ++b)
           if (rec.flips[b] >= 0) {
             bc[2 * b] += rec.flips[b];
             bc[2 * b + 1] += 1;
+            cs.flipped += rec.flips[b];
+            cs.counted += 1;
           }
       } else {
         ++fails;
@@ -533,7 +553,7 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
                       {"depth_flips", flips}, {"torso_lean_deg", rec.lean_deg},
                       {"leg_length_ratio", rec.ratios.leg}, {"arm_length_ratio", rec.ratios.arm},
                       {"fit_to_clean_px", rec.fit_to_clean_px}, {"input_to_clean_px", rec.input_to_clean_px},
-                      {"points_given", rec.given}, {"outliers_given", rec.outliers}, {"cpu_ms", rec.cpu_ms},
+                      {"error_to_input_px", rec.error_to_input_px}, {"points_given", rec.given}, {"outliers_given", rec.outliers}, {"cpu_ms", rec.cpu_ms},
                       {"truth", {{"global_orient", c.view.params.global_orient}, {"transl", c.view.params.transl},
                                  {"betas", c.view.params.betas}}}});
     }
@@ -575,6 +595,22 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
     }
     std::printf("\n");
     bones_json.push_back(row);
+  }
+
+  // By pose category.
+  std::printf("\nBy pose category: PA-MPJPE-12 mm mean / depth flips %% (fits):\n\n| category |");
+  for (const HardCondition& c : conds) std::printf(" %s |", c.name.c_str());
+  std::printf("\n|---|");
+  for (size_t ci = 0; ci < conds.size(); ++ci) std::printf("---|");
+  std::printf("\n");
+  for (int k = 0; k < kNumCategories; ++k) {
+    std::printf("| %s |", CategoryName(static_cast<Category>(k)));
+    for (size_t ci = 0; ci < conds.size(); ++ci) {
+      const CategoryStats& cs = by_category[ci][k];
+      std::printf(" %.1f / %.1f (%zu) |", Mean(cs.pa12), cs.counted ? 100.0 * cs.flipped / cs.counted : 0.0,
+                  cs.pa12.size());
+    }
+    std::printf("\n");
   }
 
   if (!suite.cases_dir.empty()) {
