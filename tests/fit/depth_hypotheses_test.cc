@@ -46,7 +46,7 @@ BodyParams KneeRaisedTowardsTheCamera() {
 
 Eigen::Vector2d Pixel(const Eigen::Vector3d& P) {
   const PinholeCamera c = Camera();
-  double px[2];
+  double px[2] = {0.0, 0.0};
   EXPECT_TRUE(Project(c, P.data(), px));
   return {px[0], px[1]};
 }

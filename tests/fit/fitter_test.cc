@@ -88,7 +88,12 @@ TEST(FitterTest, NoiseFreeFitReproducesThe2DPoints) {
     const PosedBody gt = PoseBody(Model(), truth, false);
     const Eigen::Matrix<double, 24, 3> gt_joints = gt.joints;
     EXPECT_LT(PaMpjpe(r.joints_in_cam, gt_joints), 0.06) << preset;
-    EXPECT_EQ(r.stages.size(), 5u);
+    // Camera and stages 1-3, then the last stage in two parts: the limb-depth hypotheses'
+    // screening iterations and the rest.
+    EXPECT_EQ(r.stages.size(), 6u);
+    EXPECT_LE(r.stages[4].iterations + r.stages[5].iterations, FitOptions().stages.back().max_iterations);
+    ASSERT_FALSE(r.hypotheses.empty());
+    EXPECT_EQ(r.hypotheses[0].name, "as fitted");
   }
 }
 
@@ -96,6 +101,7 @@ TEST(FitterTest, FlipTestPicksTheBackForABackFacingPerson) {
   const BodyParams truth = Truth("walking", 180, 4.0);
   FitOptions options;
   options.flip = FlipMode::kAlways;
+  options.hypotheses.enabled = false;  // one attempt per orientation
   const FitResult r = FitBody(Model(), MakeInput(truth), options);
   ASSERT_TRUE(r.ok);
   ASSERT_EQ(r.attempts.size(), 2u);
@@ -125,6 +131,7 @@ TEST(FitterTest, PriorStartsRunFromThePriorsPosesAndTheLowestEnergyWins) {
   const BodyParams truth = Truth("walking", 30, 4.0);
   FitOptions options;
   options.flip = FlipMode::kNever;
+  options.hypotheses.enabled = false;  // one attempt per start
   options.pose_prior = std::make_shared<OneStartPrior>(std::vector<double>(truth.body_pose.begin(), truth.body_pose.end()));
   options.prior_starts = 4;  // more than the prior offers: uses the one it has
   const FitResult r = FitBody(Model(), MakeInput(truth), options);

@@ -177,6 +177,16 @@ int RunBench(int argc, char** argv) {
   app.add_option("--prior-starts", prior_starts, "FitOptions::prior_starts (default: the library's)");
   double unseen_ankle = -1.0;
   app.add_option("--unseen-ankle", unseen_ankle, "FitOptions::unseen_ankle_weight (default: the library's)");
+  std::string selection_prior;
+  double selection_weight = 0.0;
+  app.add_option("--selection-prior", selection_prior, "FitOptions::selection_prior (a named prior, e.g. posendf)");
+  app.add_option("--selection-weight", selection_weight, "FitOptions::selection_prior_weight");
+  bool dense_qr = false;
+  app.add_flag("--dense-qr", dense_qr, "FitOptions::dense_qr (the solver before 2026-12, for before/after timing)");
+  double selection_noise = -1.0;
+  app.add_option("--selection-noise", selection_noise, "FitOptions::selection_noise_px (default: the library's)");
+  double selection_scale = -1.0;
+  app.add_option("--selection-prior-scale", selection_scale, "FitOptions::selection_prior_scale (default: the library's)");
   DepthHypothesisOptions hyp;
   int hyp_enabled = -1;
   app.add_option("--hypotheses", hyp_enabled, "Limb-depth hypotheses on (1) or off (0) (default: the library's)");
@@ -185,6 +195,8 @@ int RunBench(int argc, char** argv) {
   app.add_option("--hyp-iterations", hyp.screen_iterations, "DepthHypothesisOptions::screen_iterations");
   app.add_option("--hyp-refine", hyp.refine, "DepthHypothesisOptions::refine");
   app.add_option("--hyp-lean", hyp.torso_lean, "DepthHypothesisOptions::torso_lean (1/0)");
+  app.add_option("--hyp-starts", hyp.branch_starts, "DepthHypothesisOptions::branch_starts");
+  app.add_option("--hyp-snap", hyp.snap_to_keypoints, "DepthHypothesisOptions::snap_to_keypoints (1/0)");
   app.add_option("--prior-file", prior_file, "Weights for --prior posendf/posendf-open/gmm (default: the shipped ones)");
   app.add_option("--prior-scale", prior_scale,
                  "weight_scale of the Pose-NDF or GMM prior (default: PoseNdfPriorOptions / GmmPriorOptions)");
@@ -281,6 +293,13 @@ int RunBench(int argc, char** argv) {
   }
   if (prior_starts >= 0) options.prior_starts = prior_starts;
   if (unseen_ankle >= 0) options.unseen_ankle_weight = unseen_ankle;
+  if (selection_scale >= 0) options.selection_prior_scale = selection_scale;
+  if (selection_noise >= 0) options.selection_noise_px = selection_noise;
+  options.dense_qr = dense_qr;
+  if (!selection_prior.empty()) {
+    options.selection_prior = LoadNamedPosePrior(selection_prior).prior;
+    options.selection_prior_weight = selection_weight;
+  }
   {
     const bool enabled = hyp_enabled < 0 ? options.hypotheses.enabled : hyp_enabled != 0;
     options.hypotheses = hyp;

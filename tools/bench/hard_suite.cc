@@ -342,6 +342,7 @@ struct FitRecord {
   bool ok = false;
   std::string message;
   double pa12 = 0, pa24 = 0, mpjpe = 0, lean_deg = 0;
+  double oracle_pa12 = 0;  // the lowest PA-MPJPE-12 of all the fit's attempts
   LimbLengthRatios ratios;
   std::array<int, kNumLimbBones> flips{};
   double fit_to_clean_px = 0, input_to_clean_px = 0;
@@ -493,6 +494,12 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
         const Joints24 fit = r.joints_in_cam;
         rec.pa12 = 1e3 * PaMpjpeOver(fit, gt, LimbJointIds());
         rec.pa24 = 1e3 * PaMpjpe(fit, gt);
+        // Diagnosis: the best attempt by the truth (what a perfect ranking would pick).
+        rec.oracle_pa12 = rec.pa12;
+        for (const FitAttempt& a : r.attempts)
+          if (!a.failed)
+            rec.oracle_pa12 = std::min(rec.oracle_pa12, 1e3 * PaMpjpeOver(PoseBody(model, a.params, false).joints, gt,
+                                                                           LimbJointIds()));
         rec.mpjpe = 1e3 * Mpjpe(fit, gt);
         rec.lean_deg = TorsoLeanErrorDeg(fit, gt);
         rec.ratios = LimbLengthRatio(fit, gt);
@@ -549,7 +556,7 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
                       {"depth_limb", c.depth_limb},
                       {"condition", cond.slug}, {"camera", CameraJson(c)},
                       {"ok", rec.ok}, {"message", rec.message}, {"flip_decision", rec.flip_decision},
-                      {"pa_mpjpe_12_mm", rec.pa12}, {"pa_mpjpe_24_mm", rec.pa24}, {"mpjpe_mm", rec.mpjpe},
+                      {"pa_mpjpe_12_mm", rec.pa12}, {"oracle_pa_mpjpe_12_mm", rec.oracle_pa12}, {"pa_mpjpe_24_mm", rec.pa24}, {"mpjpe_mm", rec.mpjpe},
                       {"depth_flips", flips}, {"torso_lean_deg", rec.lean_deg},
                       {"leg_length_ratio", rec.ratios.leg}, {"arm_length_ratio", rec.ratios.arm},
                       {"fit_to_clean_px", rec.fit_to_clean_px}, {"input_to_clean_px", rec.input_to_clean_px},

@@ -124,12 +124,17 @@ std::vector<DepthHypothesis> SingleDepthHypotheses(bool with_lean) {
 }
 
 BodyParams ApplyDepthHypothesis(const BodyModel& model, const BodyParams& params, const DepthHypothesis& h,
-                                double* ray_miss) {
+                                double* ray_miss, const JointRays* rays) {
   BodyParams p = params;
   double miss = 0.0;
   if (ray_miss != nullptr) *ray_miss = 0.0;
   if (h.identity()) return p;
   const WorldJoints original = Forward(model, params);
+  // The ray each joint is placed on: the observed one where given, else its current one.
+  auto ray = [&](int j) -> Eigen::Vector3d {
+    if (rays != nullptr && (*rays)[j].squaredNorm() > 0) return (*rays)[j];
+    return original.position[j];
+  };
   auto side = [&](int parent, int child, bool flip) {
     const int s = BoneDepthSide(original.position[parent].data(), original.position[child].data());
     return flip ? -s : s;
@@ -139,16 +144,16 @@ BodyParams ApplyDepthHypothesis(const BodyModel& model, const BodyParams& params
     // The head and the shoulders back onto their rays, on the side they were.
     for (const auto& [joint, child] : {std::pair<int, int>{kNeck, kHead}, {kLeftCollar, kLeftShoulder},
                                        {kRightCollar, kRightShoulder}})
-      PlaceOnRay(model, joint, child, original.position[child], side(joint, child, false), &p, &miss);
+      PlaceOnRay(model, joint, child, ray(child), side(joint, child, false), &p, &miss);
   }
   for (size_t l = 0; l < kHypothesisLimbs.size(); ++l) {
     const LimbJoints& limb = kHypothesisLimbs[l];
     // A limb is re-placed when it is mirrored, or when the lean moved its root (the arms).
     const bool root_moved = h.lean_flipped && IsDescendant(limb.root, kSpine1);
     if (h.limb_flips[l] == 0 && !root_moved) continue;
-    PlaceOnRay(model, limb.root, limb.middle, original.position[limb.middle],
+    PlaceOnRay(model, limb.root, limb.middle, ray(limb.middle),
                side(limb.root, limb.middle, h.limb_flips[l] & 1u), &p, &miss);
-    PlaceOnRay(model, limb.middle, limb.end, original.position[limb.end],
+    PlaceOnRay(model, limb.middle, limb.end, ray(limb.end),
                side(limb.middle, limb.end, h.limb_flips[l] & 2u), &p, &miss);
     // The hand / foot keeps its world orientation.
     SetWorldRotation(Forward(model, p), limb.end, original.rotation[limb.end], &p);

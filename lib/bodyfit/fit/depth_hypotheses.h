@@ -19,6 +19,7 @@
 // closest point to the parent's sphere, and the fit's next iterations settle it.
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <string>
 #include <vector>
@@ -59,8 +60,14 @@ std::vector<DepthHypothesis> SingleDepthHypotheses(bool with_lean);
 // translation and every joint outside the mirrored chains keep their values. *ray_miss (if
 // given) receives the largest distance (m) by which a placed joint's sphere misses its ray: 0
 // when every projection is kept exactly.
+//
+// `rays` (optional): per SMPL joint, a camera-frame direction of the ray to put it on (e.g. from
+// its detected keypoint), or zero to keep the joint's current ray. With rays, a re-placed joint
+// also moves onto its observed ray, so a hypothesis made before the 2D fit has converged starts
+// on the keypoints.
+using JointRays = std::array<Eigen::Vector3d, kNumJoints>;
 BodyParams ApplyDepthHypothesis(const BodyModel& model, const BodyParams& params, const DepthHypothesis& h,
-                                double* ray_miss = nullptr);
+                                double* ray_miss = nullptr, const JointRays* rays = nullptr);
 
 // The sign of a bone's depth about its parent, as the hypotheses see it: +1 when the child is the
 // far one of the two ray-sphere intersections (the bone points away from the camera), -1 when it

@@ -55,6 +55,11 @@ void FitOptions::Validate() const {
   BODYFIT_CHECK(init_weight >= 0 && std::isfinite(init_weight)) << "--init-weight must be >= 0";
   BODYFIT_CHECK(unseen_ankle_weight >= 0 && std::isfinite(unseen_ankle_weight))
       << "fit options: unseen_ankle_weight must be >= 0";
+  BODYFIT_CHECK(selection_prior_scale >= 0 && std::isfinite(selection_prior_scale))
+      << "fit options: selection_prior_scale must be >= 0";
+  BODYFIT_CHECK(selection_noise_px >= 0 && std::isfinite(selection_noise_px))
+      << "fit options: selection_noise_px must be >= 0";
+  BODYFIT_CHECK(hypotheses.branch_starts >= 1) << "fit options: hypotheses.branch_starts must be >= 1";
   BODYFIT_CHECK(prior_starts >= 0) << "fit options: prior_starts must be >= 0";
   BODYFIT_CHECK(hypotheses.after_stages >= 1 && hypotheses.screen >= 1 && hypotheses.refine >= 1 &&
                 hypotheses.screen_iterations >= 0)

@@ -31,20 +31,27 @@ struct FitStage {
 
 enum class FlipMode { kAuto, kAlways, kNever };
 
-// Limb-depth hypotheses (fit/depth_hypotheses.h), per start: after the first `after_stages` stages
-// (the camera stage counts) the fitted configuration and each single-part hypothesis (one limb's
-// bones mirrored in depth, or with torso_lean the upper body leaning the other way) that moves a
-// joint by more than 3 cm run `screen_iterations` of the next stage (at most `screen` of them);
-// the parts whose mirror lowered the energy are combined into one more candidate; the `refine`
-// lowest run the remaining stages, and the lowest final energy wins (with the other starts and
-// orientations).
+// Limb-depth hypotheses (fit/depth_hypotheses.h): every start runs the stages up to the branch
+// point (the first `after_stages`, the camera stage counted; the default branches before the last
+// stage, where the 2D fit has settled, so that a mirror keeps it); the `branch_starts` lowest
+// then try the fitted configuration and each single-part hypothesis (one limb's bones mirrored in
+// depth, or with torso_lean the upper body leaning the other way) that moves a joint by more than
+// 3 cm, each for `screen_iterations` of the next stage (at most `screen` of them); the parts whose
+// mirror lowered the energy are combined into one more candidate; the `refine` lowest run the
+// remaining stages; the winner of all is picked by the selection energy (FitOptions::
+// selection_prior_scale). Settings measured on the hard benchmark's tune set (README "Fitting").
 struct DepthHypothesisOptions {
-  bool enabled = false;
-  int after_stages = 3;
+  bool enabled = true;
+  int after_stages = 4;
   bool torso_lean = true;
   int screen = 14;
   int screen_iterations = 5;
   int refine = 2;
+  // Of the starts (FitOptions::prior_starts), the ones with the lowest energy at the branch point
+  // that branch into hypotheses; the others stop there.
+  int branch_starts = 5;
+  // Put the re-placed joints on their keypoints' rays (else on their current rays).
+  bool snap_to_keypoints = false;
 };
 
 struct FitOptions {
@@ -74,6 +81,10 @@ struct FitOptions {
   double unseen_ankle_weight = 0.0;
   // Weight of the soft anchor to an external initial estimate (--init), on pose and shape.
   double init_weight = 10.0;
+  // Linear solver of each Levenberg-Marquardt step: the normal equations with dense Cholesky (85
+  // parameters: about 2.5x faster than QR of the tall Jacobian, same results to 0.1 mm on the
+  // benchmark) or dense QR (the solver before 2026-12, kept for before/after measurements).
+  bool dense_qr = false;
   // Bound on the solver time of one fit (all stages, both orientations), seconds.
   double max_seconds = 5.0;
   // Also start from this many of the pose prior's typical poses (PosePrior::StartPoses; the GMM's
@@ -82,6 +93,18 @@ struct FitOptions {
   // 38.7 -> 22.1 mm on held-out mocap poses with the GMM (README "Fitting"); 0 = one start.
   int prior_starts = 4;
   DepthHypothesisOptions hypotheses;
+  // The winner among starts, hypotheses and orientations has the lowest final energy with its
+  // pose-prior term scaled by this (1: the plain final energy). Above 1 the choice of basin leans
+  // on plausibility more than the last stage's fit to noisy points does.
+  double selection_prior_scale = 12.0;
+  // When > 0, the scale above is only the cap: the scale used is (e / selection_noise_px)^2,
+  // clamped to [1, cap], where e is the smallest mean 2D error (scaled px) of any attempt, so
+  // clean points pick by the fit to them and noisy points lean on the prior.
+  double selection_noise_px = 3.0;
+  // A prior used only to rank the attempts (e.g. Pose-NDF): its energy at this weight is added to
+  // the selection energy; nullptr = none.
+  std::shared_ptr<const PosePrior> selection_prior;
+  double selection_prior_weight = 0.0;
   // Pose prior; nullptr means the L2 prior.
   std::shared_ptr<const PosePrior> pose_prior;
 

@@ -3,6 +3,7 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -159,7 +160,7 @@ class StageRunner {
       return report;
     }
     ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+    solver_options.linear_solver_type = options_.dense_qr ? ceres::DENSE_QR : ceres::DENSE_NORMAL_CHOLESKY;
     solver_options.max_num_iterations = stage.max_iterations;
     solver_options.max_solver_time_in_seconds = std::max(1e-3, seconds_left);
     solver_options.function_tolerance = 1e-7;
@@ -211,10 +212,30 @@ struct Attempt {
   std::string failure;  // the first failed stage and Ceres' reason
 };
 
-// Attempt a beats b: a working optimisation beats a failed one, then the lower final energy.
-bool Better(const Attempt& a, const Attempt& b) {
+// The energy that picks the winner among attempts: the final energy with the pose-prior term
+// scaled by `prior_scale` (SelectionPriorScale; 1 = the final energy), plus the ranking prior's
+// energy (FitOptions::selection_prior) when there is one.
+double SelectionEnergy(const Attempt& a, const FitOptions& options, double prior_scale) {
+  const auto it = a.energies.find("pose_prior");
+  const double prior = it == a.energies.end() ? 0.0 : it->second;
+  double e = a.report.final_energy + (prior_scale - 1.0) * prior;
+  if (options.selection_prior && options.selection_prior_weight > 0) {
+    std::array<double, kBodyPoseSize> pose = a.params.body_pose;
+    ceres::Problem::Options po;
+    ceres::Problem problem(po);
+    std::vector<ceres::ResidualBlockId> ids;
+    options.selection_prior->AddResidualBlocks(&problem, pose.data(), options.selection_prior_weight, &ids);
+    double cost = 0.0;
+    if (!ids.empty() && problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr))
+      e += 2.0 * cost;
+  }
+  return e;
+}
+
+// Attempt a beats b: a working optimisation beats a failed one, then the lower selection energy.
+bool Better(const Attempt& a, const Attempt& b, const FitOptions& options, double prior_scale) {
   if (a.report.failed != b.report.failed) return !a.report.failed;
-  return a.report.final_energy < b.report.final_energy;
+  return SelectionEnergy(a, options, prior_scale) < SelectionEnergy(b, options, prior_scale);
 }
 
 // Runs stages [from, to) on `a` (in place), appending their reports; the last stage of the list
@@ -259,16 +280,12 @@ double JointDistance(const BodyModel& model, const BodyParams& a, const BodyPara
 // mirror lowered the energy are combined into one more candidate; the `refine` lowest run the
 // remaining stages. Returns the refined attempts; appends the screened hypotheses to *reports.
 std::vector<Attempt> RunWithHypotheses(const BodyModel& model, StageRunner* runner, const std::vector<FitStage>& stages,
-                                       const BodyParams& start, const std::string& orientation,
-                                       const std::string& start_name, const DepthHypothesisOptions& options,
-                                       Clock::time_point t0, double max_seconds,
+                                       const Attempt& prefix, const DepthHypothesisOptions& options,
+                                       const JointRays& rays, Clock::time_point t0, double max_seconds,
                                        std::vector<HypothesisReport>* reports) {
   const size_t branch = static_cast<size_t>(options.after_stages);
-  Attempt prefix;
-  prefix.params = start;
-  prefix.report.orientation = orientation;
-  prefix.report.start = start_name;
-  RunStages(runner, stages, 0, branch, &prefix, t0, max_seconds);
+  const std::string& orientation = prefix.report.orientation;
+  const std::string& start_name = prefix.report.start;
   const FitStage& next = stages[branch];
   FitStage short_stage = next;
   short_stage.max_iterations = std::min(options.screen_iterations, next.max_iterations);
@@ -297,7 +314,8 @@ std::vector<Attempt> RunWithHypotheses(const BodyModel& model, StageRunner* runn
   screen(singles[0], prefix.params);
   for (size_t i = 1; i < singles.size() && static_cast<int>(screened.size()) < options.screen; ++i) {
     if (SecondsSince(t0) >= max_seconds) break;
-    const BodyParams p = ApplyDepthHypothesis(model, prefix.params, singles[i]);
+    const BodyParams p = ApplyDepthHypothesis(model, prefix.params, singles[i], nullptr,
+                                              options.snap_to_keypoints ? &rays : nullptr);
     if (JointDistance(model, p, prefix.params) < 0.03) continue;  // the bone lies across the ray
     screen(singles[i], p);
   }
@@ -320,7 +338,8 @@ std::vector<Attempt> RunWithHypotheses(const BodyModel& model, StageRunner* runn
   int parts = 0;
   for (double g : gain) parts += g > 0;
   if (parts >= 2 && SecondsSince(t0) < max_seconds)
-    screen(combined, ApplyDepthHypothesis(model, prefix.params, combined));
+    screen(combined, ApplyDepthHypothesis(model, prefix.params, combined, nullptr,
+                                           options.snap_to_keypoints ? &rays : nullptr));
 
   std::vector<size_t> rank(screened.size());
   for (size_t i = 0; i < rank.size(); ++i) rank[i] = i;
@@ -381,6 +400,22 @@ double MeanError(const BodyModel& model, const Body25ModelPoints& points, const 
 
 FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const FitOptions& options,
                         Clock::time_point t0, FitResult result);
+
+// The camera rays of the limb joints whose keypoints are confident (zero where not seen).
+JointRays KeypointRays(const FitInput& input, double min_confidence) {
+  JointRays rays;
+  for (Eigen::Vector3d& r : rays) r.setZero();
+  const std::pair<int, int> joint_point[] = {
+      {kLeftShoulder, body25::kLShoulder}, {kRightShoulder, body25::kRShoulder}, {kLeftElbow, body25::kLElbow},
+      {kRightElbow, body25::kRElbow},       {kLeftWrist, body25::kLWrist},       {kRightWrist, body25::kRWrist},
+      {kLeftKnee, body25::kLKnee},          {kRightKnee, body25::kRKnee},        {kLeftAnkle, body25::kLAnkle},
+      {kRightAnkle, body25::kRAnkle}};
+  const PinholeCamera& c = input.camera;
+  for (const auto& [joint, point] : joint_point)
+    if (input.keypoints(point, 2) >= min_confidence)
+      rays[joint] = Eigen::Vector3d((input.keypoints(point, 0) - c.cx) / c.fx, (input.keypoints(point, 1) - c.cy) / c.fy, 1.0);
+  return rays;
+}
 
 }  // namespace
 
@@ -466,30 +501,64 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
       if (poses[k].size() == kBodyPoseSize) starts.emplace_back("prior pose " + std::to_string(k), poses[k]);
   }
   std::vector<Attempt> attempts;
+  const JointRays rays = KeypointRays(input, options.min_confidence);
   // Limb-depth hypotheses branch off after the early stages (with --init only when the branch
   // point falls inside its shorter stage list).
   const bool with_hypotheses = options.hypotheses.enabled &&
                                static_cast<size_t>(options.hypotheses.after_stages) < used_stages.size();
+  // With hypotheses every start runs the stages up to the branch point; the `branch_starts`
+  // lowest (selection energy there) branch into hypotheses, the others stop.
   auto run_starts = [&](const BodyParams& base, const std::string& orientation) {
+    std::vector<Attempt> prefixes;
     for (size_t i = 0; i < starts.size(); ++i) {
       if (i > 0 && SecondsSince(t0) >= options.max_seconds) break;  // the given start always runs
       BodyParams s = base;
       std::copy(starts[i].second.begin(), starts[i].second.end(), s.body_pose.begin());
-      if (with_hypotheses) {
-        for (Attempt& a : RunWithHypotheses(model, &runner, used_stages, s, orientation, starts[i].first,
-                                            options.hypotheses, t0, options.max_seconds, &result.hypotheses))
-          attempts.push_back(std::move(a));
+      if (!with_hypotheses) {
+        attempts.push_back(RunAttempt(&runner, used_stages, s, orientation, t0, options.max_seconds));
+        attempts.back().report.start = starts[i].first;
         continue;
       }
-      attempts.push_back(RunAttempt(&runner, used_stages, s, orientation, t0, options.max_seconds));
-      attempts.back().report.start = starts[i].first;
+      Attempt prefix;
+      prefix.params = s;
+      prefix.report.orientation = orientation;
+      prefix.report.start = starts[i].first;
+      RunStages(&runner, used_stages, 0, options.hypotheses.after_stages, &prefix, t0, options.max_seconds);
+      Finish(&prefix);
+      prefixes.push_back(std::move(prefix));
+    }
+    std::stable_sort(prefixes.begin(), prefixes.end(), [&](const Attempt& a, const Attempt& b) {
+      if (a.report.failed != b.report.failed) return !a.report.failed;
+      return a.report.final_energy < b.report.final_energy;
+    });
+    for (size_t k = 0; k < prefixes.size() && static_cast<int>(k) < options.hypotheses.branch_starts; ++k) {
+      if (k > 0 && SecondsSince(t0) >= options.max_seconds) break;
+      for (Attempt& a : RunWithHypotheses(model, &runner, used_stages, prefixes[k], options.hypotheses, rays, t0,
+                                          options.max_seconds, &result.hypotheses))
+        attempts.push_back(std::move(a));
     }
   };
   run_starts(first, first_name);
+  // The pose prior's share in picking the winner grows with the noise the points show: the
+  // median of the attempts' mean 2D errors (scaled px), over FitOptions::selection_noise_px,
+  // squared, between 1 and selection_prior_scale (a fixed selection_prior_scale when the noise
+  // reference is 0).
+  auto selection_scale = [&]() {
+    if (options.selection_noise_px <= 0) return options.selection_prior_scale;
+    std::vector<double> errors;
+    for (const Attempt& a : attempts)
+      if (!a.report.failed) errors.push_back(MeanError(model, points, input, options, a.params, nullptr));
+    if (errors.empty()) return 1.0;
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    const double noise = errors[errors.size() / 2];
+    const double r = noise / pixel_scale / options.selection_noise_px;
+    return std::clamp(r * r, 1.0, std::max(1.0, options.selection_prior_scale));
+  };
   auto best_of = [&](size_t from, size_t to) {
+    const double scale = selection_scale();
     size_t b = from;
     for (size_t a = from + 1; a < to; ++a)
-      if (Better(attempts[a], attempts[b])) b = a;
+      if (Better(attempts[a], attempts[b], options, scale)) b = a;
     return b;
   };
   const size_t best_first = best_of(0, attempts.size());
@@ -510,7 +579,7 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
     const size_t turned_from = attempts.size();
     run_starts(TurnAround(model, first), first_name == "front" ? "back" : "front");
     const size_t best_turned = best_of(turned_from, attempts.size());
-    const bool turned_won = Better(attempts[best_turned], attempts[best_first]);
+    const bool turned_won = Better(attempts[best_turned], attempts[best_first], options, selection_scale());
     best = turned_won ? best_turned : best_first;
     const size_t loser = turned_won ? best_first : best_turned;
     char buffer[200];
@@ -521,7 +590,10 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   } else {
     result.flip_decision = first_name + " (flip test not needed)";
   }
-  for (const Attempt& a : attempts) result.attempts.push_back(a.report);
+  for (const Attempt& a : attempts) {
+    result.attempts.push_back(a.report);
+    result.attempts.back().params = a.params;
+  }
   if (attempts[best].report.failed) {
     result.message = "the optimiser failed (" + attempts[best].failure + ")";
     result.seconds = SecondsSince(t0);

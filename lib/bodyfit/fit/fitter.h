@@ -40,6 +40,7 @@ struct FitAttempt {
   double final_energy = 0.0;
   bool failed = false;  // some stage's optimiser failed (StageReport::failed)
   std::vector<StageReport> stages;
+  BodyParams params;    // where it ended
 };
 
 // One limb-depth hypothesis tried (FitOptions::hypotheses): its score at the branch point, its
