@@ -205,7 +205,7 @@ TEST(PoseNdfPriorTest, FitWithThePriorConverges) {
       SmallRandomNet(Activation::Softplus(100, 20), Activation::Softplus(100, 20), 7));
   const FitResult r = FitWith(*c, prior);
   ASSERT_TRUE(r.ok) << r.message;
-  ASSERT_EQ(r.stages.size(), 5u);
+  ASSERT_EQ(r.stages.size(), 6u);  // camera, 1-3, the last in two parts (the depth hypotheses' screen)
   for (const StageReport& s : r.stages) {
     EXPECT_NE(s.termination, "FAILURE") << s.name;
     EXPECT_LE(s.final_energy, s.initial_energy * (1 + 1e-9) + 1e-9) << s.name;
