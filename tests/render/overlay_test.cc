@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -175,6 +176,34 @@ TEST(OverlayTest, PeopleGetTheirOwnColoursAndTheSideViewShowsThem) {
   // Nobody fitted: no side view.
   FitResult failed;
   EXPECT_TRUE(RenderSideView(model, {{&a.input, &failed}}).empty());
+}
+
+// The hang of issue 18: with a focal length of 1e-6 px (or a huge principal point or
+// translation) the side view's depth range is ~1e15 m, where the old tick loop's z += step no
+// longer changed z. Any camera must give a picture of the right size in bounded time; a hang is
+// the bug here, so the wall-clock bound is generous.
+TEST(OverlayTest, ExtremeCamerasAndTranslationsRenderInBoundedTime) {
+  REQUIRE_DEFAULT_MODEL();
+  const SampleFit fit = FitSample(model);
+  ASSERT_TRUE(fit.result.ok);
+  struct Case {
+    double fx, cx, tz;
+  };
+  for (const Case& c : {Case{1e-6, 320, 0}, Case{1e9, 320, 0}, Case{500, 1e12, 0}, Case{500, 320, 1e15},
+                        Case{1e-6, 1e12, 1e15}}) {
+    SampleFit f = fit;
+    f.input.camera.fx = f.input.camera.fy = c.fx;
+    f.input.camera.cx = c.cx;
+    f.result.params.transl[2] += c.tz;
+    const std::vector<DrawnPerson> people = {{&f.input, &f.result}};
+    const auto t0 = std::chrono::steady_clock::now();
+    const cv::Mat side = RenderSideView(model, people);
+    const cv::Mat overlay = RenderOverlay(cv::Mat(), model, people);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(side.cols, f.input.camera.width) << c.fx << " " << c.cx << " " << c.tz;
+    EXPECT_EQ(overlay.cols, f.input.camera.width);
+    EXPECT_LT(seconds, 30.0) << c.fx << " " << c.cx << " " << c.tz;
+  }
 }
 
 }  // namespace

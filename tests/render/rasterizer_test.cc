@@ -125,5 +125,40 @@ TEST(RasterizerTest, TrianglesCrossingTheNearPlaneAreClipped) {
   EXPECT_GE(min_depth, o.near_m - 1e-6);
 }
 
+// A camera inside the body makes every triangle cover the frame: the work is capped at
+// max_tests_per_pixel per pixel and the rest skipped, instead of triangles x pixels tests.
+TEST(RasterizerTest, WorkIsCappedWhenEveryTriangleCoversTheFrame) {
+  const PinholeCamera cam = Camera(200, 200, 100.0);
+  const int n = 2000;  // full-frame squares at z = 1..2: 2000 x 40000 = 8e7 tests uncapped
+  RowMatrixX3d v(4 * n, 3);
+  RowMatrixX3i f(2 * n, 3);
+  for (int k = 0; k < n; ++k) {
+    const double z = 1.0 + k * 0.0005;
+    v.block(4 * k, 0, 4, 3) << -5, -5, z, 5, -5, z, 5, 5, z, -5, 5, z;
+    f.block(2 * k, 0, 2, 3) << 4 * k, 4 * k + 1, 4 * k + 2, 4 * k, 4 * k + 2, 4 * k + 3;
+  }
+  RasterOptions capped;
+  capped.max_tests_per_pixel = 16.0;  // 8 squares' worth
+  const Raster r = RasterizeMeshes(cam, 200, 200, {{&v, &f, {1, 1, 1}, 3}}, capped);
+  EXPECT_TRUE(r.truncated);
+  // The first squares were drawn: the nearest one (z = 1) is in front everywhere.
+  EXPECT_EQ(cv::countNonZero(r.id == 3), 200 * 200);
+  EXPECT_FLOAT_EQ(r.depth.at<float>(100, 100), 1.0f);
+  // The default cap does not touch a normal scene.
+  RowMatrixX3d sv;
+  RowMatrixX3i sf;
+  Square(-0.1, -0.1, 0.1, 0.1, 1.0, &sv, &sf);
+  EXPECT_FALSE(RasterizeMeshes(cam, 200, 200, {{&sv, &sf, {1, 1, 1}, 0}}).truncated);
+}
+
+// Projections at 1e300 or from a zero focal length are skipped, not drawn over everything.
+TEST(RasterizerTest, NonFiniteProjectionsDrawNothing) {
+  RowMatrixX3d v;
+  RowMatrixX3i f;
+  Square(-1e300, -1e300, 1e300, 1e300, 1.0, &v, &f);  // u = f x / z overflows to +-inf
+  const Raster r = RasterizeMeshes(Camera(50, 50, 1e300), 50, 50, {{&v, &f, {1, 1, 1}, 1}});
+  EXPECT_EQ(cv::countNonZero(r.id >= 0), 0);
+}
+
 }  // namespace
 }  // namespace bodyfit

@@ -267,22 +267,40 @@ cv::Mat RenderSideView(const BodyModel& model, const std::vector<DrawnPerson>& p
   const int thick = std::max(1, static_cast<int>(std::lround(scale)));
   cv::line(canvas, cv::Point(0, axis_y), cv::Point(W - 1, axis_y), cv::Scalar(90, 90, 90), thick, cv::LINE_AA);
   const double z_left = centre.z() - side.cx * D / side.fx, z_right = centre.z() + (W - 1 - side.cx) * D / side.fx;
-  // Tick spacing: the first of 0.25, 0.5, 1, 2, 5, ... m that leaves 70 px (at 640 px) between labels.
+  // Tick spacing: the first of 0.25, 0.5, 1, 2, 5, 10, 20, 50, ... m that leaves 70 px (at
+  // 640 px) between labels. Ticks are counted by an integer index and capped, so any depth range
+  // (a tiny focal length or a huge translation can make it 1e15 m, where z += step would no
+  // longer change z) draws a bounded number of ticks; a non-finite range draws none.
   const double px_per_m = side.fx / D;
+  const double min_step = 70.0 * scale / px_per_m;
   double step = 0.25;
-  for (double s : {0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0}) {
+  for (double s : {0.25, 0.5}) {
     step = s;
-    if (s * px_per_m >= 70.0 * scale) break;
+    if (s >= min_step) break;
   }
-  for (double z = std::ceil(z_left / step) * step; z <= z_right; z += step) {
-    if (std::abs(z) < 1e-9) z = 0.0;  // no "-0 m"
-    const int u = static_cast<int>(std::lround(side.cx + side.fx * (z - centre.z()) / D));
-    cv::line(canvas, cv::Point(u, axis_y - static_cast<int>(5 * scale)), cv::Point(u, axis_y + static_cast<int>(5 * scale)),
-             cv::Scalar(90, 90, 90), thick, cv::LINE_AA);
-    char text[32];
-    std::snprintf(text, sizeof(text), "%g m", z);
-    cv::putText(canvas, text, cv::Point(u + 3, axis_y + static_cast<int>(17 * scale)), cv::FONT_HERSHEY_SIMPLEX,
-                0.4 * scale, cv::Scalar(60, 60, 60), thick, cv::LINE_AA);
+  if (step < min_step) {
+    const double decade = std::pow(10.0, std::floor(std::log10(min_step)));
+    for (double m : {1.0, 2.0, 5.0, 10.0}) {
+      step = m * decade;
+      if (step >= min_step) break;
+    }
+  }
+  const double first = std::ceil(z_left / step), last = std::floor(z_right / step);
+  constexpr double kMaxTicks = 100.0;  // W / 70 px at most, whatever the camera
+  if (std::isfinite(first) && std::isfinite(last) && std::isfinite(step) && step > 0 && last - first < kMaxTicks) {
+    for (double k = first; k <= last; k += 1.0) {
+      double z = k * step;
+      if (std::abs(z) < 1e-9) z = 0.0;  // no "-0 m"
+      const double u_px = side.cx + side.fx * (z - centre.z()) / D;
+      if (!(u_px > -1e6 && u_px < 1e6)) continue;
+      const int u = static_cast<int>(std::lround(u_px));
+      cv::line(canvas, cv::Point(u, axis_y - static_cast<int>(5 * scale)),
+               cv::Point(u, axis_y + static_cast<int>(5 * scale)), cv::Scalar(90, 90, 90), thick, cv::LINE_AA);
+      char text[32];
+      std::snprintf(text, sizeof(text), "%g m", z);
+      cv::putText(canvas, text, cv::Point(u + 3, axis_y + static_cast<int>(17 * scale)), cv::FONT_HERSHEY_SIMPLEX,
+                  0.4 * scale, cv::Scalar(60, 60, 60), thick, cv::LINE_AA);
+    }
   }
 
   Blend(RenderAt(side, W, H, raster_meshes, Factor(options, W, H), options.raster), 1.0f, &canvas);

@@ -63,6 +63,8 @@ int ClipNear(const ClipVertex in[3], double near, ClipVertex out[4]) {
 struct Shader {
   Eigen::Vector3d light;
   const RasterOptions* options;
+  double* budget;  // pixel tests left (RasterOptions::max_tests_per_pixel)
+  bool* truncated;
 };
 
 void RasterizeTriangle(const PinholeCamera& camera, const ClipVertex v[3], const cv::Vec3f& colour, int id,
@@ -75,7 +77,7 @@ void RasterizeTriangle(const PinholeCamera& camera, const ClipVertex v[3], const
     w[i] = camera.fy * v[i].p.y() * inv_z[i] + camera.cy;
   }
   const double area = (u[1] - u[0]) * (w[2] - w[0]) - (u[2] - u[0]) * (w[1] - w[0]);
-  if (!(std::abs(area) >= 1e-12)) return;
+  if (!(std::abs(area) >= 1e-12) || !std::isfinite(area)) return;
   // Clamp in double before converting, so that huge projections near the plane stay in range.
   const auto clamp_floor = [](double x, int hi) { return static_cast<int>(std::floor(std::clamp(x, -1.0, hi + 1.0))); };
   const auto clamp_ceil = [](double x, int hi) { return static_cast<int>(std::ceil(std::clamp(x, -1.0, hi + 1.0))); };
@@ -84,6 +86,12 @@ void RasterizeTriangle(const PinholeCamera& camera, const ClipVertex v[3], const
   const int y0 = std::max(0, clamp_ceil(std::min({w[0], w[1], w[2]}), height));
   const int y1 = std::min(height - 1, clamp_floor(std::max({w[0], w[1], w[2]}), height));
   if (x0 > x1 || y0 > y1) return;
+  const double tests = (static_cast<double>(x1) - x0 + 1) * (static_cast<double>(y1) - y0 + 1);
+  if (tests > *shader.budget) {
+    *shader.truncated = true;
+    return;
+  }
+  *shader.budget -= tests;
   const double inv_area = 1.0 / area;
   const RasterOptions& o = *shader.options;
   for (int y = y0; y <= y1; ++y) {
@@ -129,6 +137,9 @@ Raster RasterizeMeshes(const PinholeCamera& camera, int width, int height, const
   shader.light =
       Eigen::Vector3d(options.light_dir_in_cam[0], options.light_dir_in_cam[1], options.light_dir_in_cam[2]).normalized();
   shader.options = &options;
+  double budget = std::max(0.0, options.max_tests_per_pixel) * static_cast<double>(width) * height;
+  shader.budget = &budget;
+  shader.truncated = &r.truncated;
   for (const RasterMesh& mesh : meshes) {
     const RowMatrixX3d& X = *mesh.vertices_in_cam;
     const RowMatrixX3i& F = *mesh.faces;

@@ -33,16 +33,24 @@ struct RasterOptions {
   double ambient = 0.30;     // share of the base colour lit regardless of the normal
   double specular = 0.20;    // Blinn-Phong highlight strength (white)
   double shininess = 24.0;   // Blinn-Phong exponent
+  // Work cap: at most this many pixel tests per raster pixel in all (each triangle costs its
+  // clipped bounding box). A body seen normally costs well under 1 per pixel; only a camera
+  // inside or grazing the mesh (every triangle covering the frame) reaches the cap, and then the
+  // triangles past it are skipped (Raster::truncated) instead of taking minutes.
+  double max_tests_per_pixel = 32.0;
 };
 
 struct Raster {
   cv::Mat depth;   // CV_32F, z (metres) of the nearest surface; +inf where nothing was drawn
   cv::Mat id;      // CV_32S, RasterMesh::id of the nearest surface; -1 where nothing was drawn
   cv::Mat colour;  // CV_32FC3, shaded BGR 0..1 of the nearest surface; 0 where nothing was drawn
+  bool truncated = false;  // some triangles were skipped (RasterOptions::max_tests_per_pixel)
 };
 
 // Renders the meshes together (they occlude each other) into a width x height raster.
-// The camera's own width/height are ignored; pass a scaled camera to supersample.
+// The camera's own width/height are ignored; pass a scaled camera to supersample. Work is
+// bounded by RasterOptions::max_tests_per_pixel x width x height pixel tests (plus a constant per
+// triangle) for any camera and mesh; non-finite projections are skipped.
 Raster RasterizeMeshes(const PinholeCamera& camera, int width, int height, const std::vector<RasterMesh>& meshes,
                        const RasterOptions& options = {});
 
