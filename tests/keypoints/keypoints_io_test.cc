@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -725,6 +726,21 @@ TEST_F(KeypointsIoTest, MissingFileUnknownFormatAndUndetectable) {
   EXPECT_THAT(ErrorOf(path, "coco"), HasSubstr("not a COCO annotation file"));
   EXPECT_THAT(ErrorOf(path, "coco-list"), HasSubstr("person 0: no \"keypoints\""));
   EXPECT_THAT(ErrorOf(path, "mediapipe", ImageSize(10, 10)), HasSubstr("not a MediaPipe file"));
+}
+
+// A 200 MB file took 1.6 GB of RAM as a JSON tree: max_file_bytes refuses it from its size alone.
+TEST_F(KeypointsIoTest, FilesOverTheSizeLimitAreRefusedBeforeParsing) {
+  std::string people;
+  for (int i = 0; i < 200; ++i) people += std::string(i ? "," : "") + R"({"pose_keypoints_2d": [)" + Values(75) + "]}";
+  const std::string path = Write("many.json", R"({"people": [)" + people + "]}");
+  const uint64_t size = std::filesystem::file_size(path);
+  ReadKeypointsOptions options;
+  options.max_file_bytes = size;
+  EXPECT_EQ(ReadKeypoints(path, "auto", options).people.size(), 200u);
+  options.max_file_bytes = size - 1;
+  EXPECT_THAT(ErrorOf(path, "auto", options), HasSubstr("many.json: " + std::to_string(size) +
+                                                        " bytes, larger than the limit of " +
+                                                        std::to_string(size - 1) + " bytes"));
 }
 
 TEST_F(KeypointsIoTest, EmptyPeopleIsNotAnError) {

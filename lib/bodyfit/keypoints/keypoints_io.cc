@@ -654,7 +654,7 @@ KeypointFile ReadKeypoints(const std::string& path, const std::string& format,
                            const ReadKeypointsOptions& options) {
   options.Validate();
   CheckFormat(format, path);
-  return ParseKeypoints(ReadFileToString(path), path, format, options);
+  return ParseKeypoints(ReadFileToString(path, options.max_file_bytes), path, format, options);
 }
 
 }  // namespace bodyfit

@@ -30,6 +30,10 @@ struct ReadKeypointsOptions {
   // KeypointFile::image_width/height when the file does not state the size (COCO does).
   int image_width = 0;
   int image_height = 0;
+  // ReadKeypoints refuses files larger than this many bytes before reading them (0: no limit).
+  // The JSON is parsed in memory (about 8 bytes of RAM per byte of a number-heavy file), so this
+  // bounds the memory a huge file can take; bodyfit fit sets 64 MB (--max-keypoint-mb).
+  uint64_t max_file_bytes = 0;
 
   // Throws Error naming the option: negative sizes, only one of width/height set,
   // image_index < -1.
@@ -94,7 +98,8 @@ const std::vector<std::string>& KeypointFormats();
 // nlohmann's byte position), an unknown format, a structure that does not match the format, a
 // wrong number of values for a person, a value that is not a finite number (null, strings such
 // as "NaN", numbers too large for a double like 1e400), a negative confidence, a COCO image
-// that is not found, "mediapipe" without an image size, and invalid options.
+// that is not found, "mediapipe" without an image size, a file over options.max_file_bytes, and
+// invalid options.
 KeypointFile ReadKeypoints(const std::string& path, const std::string& format = "auto",
                            const ReadKeypointsOptions& options = {});
 
