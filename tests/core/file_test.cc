@@ -124,11 +124,16 @@ TEST(FileTest, OutputSetAppearsTogetherOnCommit) {
     EXPECT_FALSE(FileExists(dir + "/a.png"));  // staged under a hidden name until Commit
     EXPECT_FALSE(FileExists(dir + "/a_0.json"));
     EXPECT_EQ(set.FinalPaths(), (std::vector<std::string>{dir + "/a.png", dir + "/a_0.json"}));
+    const std::string staged = set.Stage(dir + "/a.glb");
+    EXPECT_EQ(staged.substr(staged.size() - 6), ".a.glb");  // the extension survives for format-by-name writers
+    EXPECT_EQ(set.WithFinalPaths(staged + ": write failed"), dir + "/a.glb: write failed");
+    WriteFileAtomically(staged, "G");
     set.Commit();
   }
   EXPECT_EQ(ReadFileToString(dir + "/a.png"), "A");
   EXPECT_EQ(ReadFileToString(dir + "/a_0.json"), "J");
-  EXPECT_EQ(CountEntries(dir), 2);
+  EXPECT_EQ(ReadFileToString(dir + "/a.glb"), "G");
+  EXPECT_EQ(CountEntries(dir), 3);
   std::filesystem::remove_all(dir);
 }
 

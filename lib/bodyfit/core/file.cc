@@ -103,6 +103,13 @@ void OutputSet::Commit() {
   entries_.clear();
 }
 
+std::string OutputSet::WithFinalPaths(std::string message) const {
+  for (const Entry& e : entries_)
+    for (size_t at = message.find(e.staged); at != std::string::npos; at = message.find(e.staged, at))
+      message.replace(at, e.staged.size(), e.final_path);
+  return message;
+}
+
 std::vector<std::string> OutputSet::FinalPaths() const {
   std::vector<std::string> out;
   for (const Entry& e : entries_) out.push_back(e.final_path);

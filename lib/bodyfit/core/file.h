@@ -47,6 +47,9 @@ class OutputSet {
   void Commit();
   // The final paths staged so far.
   std::vector<std::string> FinalPaths() const;
+  // `message` with every staging path in it replaced by its final path (for errors of writers
+  // that were given a staging path).
+  std::string WithFinalPaths(std::string message) const;
 
  private:
   struct Entry {
