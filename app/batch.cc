@@ -1,9 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "batch.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <atomic>
 #include <cctype>
 #include <chrono>
@@ -14,6 +18,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <sstream>
+#include <map>
+#include <system_error>
 #include <thread>
 
 #include "bodyfit/core/error.h"
@@ -40,14 +46,65 @@ std::string ItemRecordPath(const std::string& out_dir, const std::string& stem) 
 }
 
 nlohmann::json ReportToJson(const ItemReport& r) {
-  return {{"image", r.image},   {"keypoints", r.keypoints},         {"stem", r.stem},
-          {"status", r.status}, {"people", r.people},               {"fitted", r.fitted},
-          {"mean_error_px", r.mean_error_px}, {"seconds", r.seconds}, {"error", r.error},
-          {"messages", r.messages}};
+  nlohmann::json j = {{"image", r.image},   {"keypoints", r.keypoints},         {"stem", r.stem},
+                      {"status", r.status}, {"people", r.people},               {"fitted", r.fitted},
+                      {"mean_error_px", r.mean_error_px}, {"seconds", r.seconds}, {"error", r.error},
+                      {"messages", r.messages}};
+  if (!r.previous_status.empty()) j["previous_status"] = r.previous_status;
+  return j;
+}
+
+// An exclusive lock on DIR/.bodyfit.lock (flock) for an unsharded batch, or a shared lock on it
+// plus an exclusive one on DIR/.bodyfit.shard-I-of-N.lock for shard I/N: a second process on the
+// same --out (or the same shard) is refused at once, while different shards of one job share the
+// folder. Released when the process ends (also when killed).
+class OutLock {
+ public:
+  OutLock(const std::string& out_dir, const std::string& shard) {
+    Take(out_dir + "/.bodyfit.lock", shard.empty() ? LOCK_EX : LOCK_SH, out_dir);
+    if (!shard.empty()) {
+      std::string name = shard;
+      std::replace(name.begin(), name.end(), '/', '-');
+      Take(out_dir + "/.bodyfit.shard-" + name + ".lock", LOCK_EX, out_dir);
+    }
+  }
+  ~OutLock() {
+    for (int fd : fds_) ::close(fd);  // closing releases the flock
+  }
+  OutLock(const OutLock&) = delete;
+  OutLock& operator=(const OutLock&) = delete;
+
+ private:
+  void Take(const std::string& path, int mode, const std::string& out_dir) {
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666);
+    BODYFIT_CHECK(fd >= 0) << path << ": cannot create the lock file (" << std::strerror(errno) << ")";
+    fds_.push_back(fd);
+    BODYFIT_CHECK(::flock(fd, mode | LOCK_NB) == 0)
+        << out_dir << ": another bodyfit batch is writing into this folder (" << path
+        << " is locked); wait for it, or give this run its own --out or another --shard";
+  }
+  std::vector<int> fds_;
+};
+
+// Two items with one output stem would overwrite each other's files: refuse the batch before any
+// work, naming both inputs.
+void CheckUniqueStems(const std::vector<BatchItem>& items, const std::string& source) {
+  std::map<std::string, size_t> first;
+  for (size_t k = 0; k < items.size(); ++k) {
+    const std::string stem = ItemStem(items[k].image, items[k].keypoints);
+    const auto [it, inserted] = first.emplace(stem, k);
+    if (inserted) continue;
+    const BatchItem& a = items[it->second];
+    BODYFIT_CHECK(false) << source << ": two items have the output stem '" << stem << "' ("
+                         << (a.image.empty() ? a.keypoints : a.image) << " and "
+                         << (items[k].image.empty() ? items[k].keypoints : items[k].image)
+                         << "), so their files would overwrite each other; rename one, or run them with separate --out";
+  }
 }
 
 ItemReport ReportFromJson(const nlohmann::json& j) {
   ItemReport r;
+  r.previous_status = j.value("status", "");
   r.image = j.value("image", "");
   r.keypoints = j.value("keypoints", "");
   r.stem = j.value("stem", "");
@@ -97,6 +154,10 @@ class Progress {
 std::vector<BatchItem> CollectBatchItems(const FitCommandOptions& o) {
   std::vector<BatchItem> items;
   if (!o.list_path.empty()) {
+    BODYFIT_CHECK(fs::is_regular_file(o.list_path))
+        << o.list_path << (fs::exists(o.list_path) ? ": not a file (--list takes a file with one 'IMAGE KEYPOINTS' "
+                                                     "pair per line; --images takes a folder)"
+                                                   : ": cannot open list");
     std::ifstream in(o.list_path);
     BODYFIT_CHECK(in.good()) << o.list_path << ": cannot open list";
     const fs::path base = fs::path(o.list_path).parent_path();
@@ -167,9 +228,19 @@ std::vector<BatchItem> SelectShard(const std::vector<BatchItem>& items, const st
 
 int RunBatch(const FitCommandOptions& o) {
   const Clock::time_point t0 = Clock::now();
-  const std::vector<BatchItem> items = SelectShard(CollectBatchItems(o), o.shard);
-  const FitContext ctx = MakeFitContext(o);
-  const int jobs = std::max(1, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()));
+  const std::vector<BatchItem> all_items = CollectBatchItems(o);
+  CheckUniqueStems(all_items, o.list_path.empty() ? o.images_dir : o.list_path);
+  const std::vector<BatchItem> items = SelectShard(all_items, o.shard);
+  const FitContext ctx = MakeFitContext(o);  // creates --out
+  const OutLock lock(o.out_dir, o.shard);
+  // More threads than hardware threads only cost memory (each one holds an item's images and
+  // raster), and thousands of them exhaust the address space: clamp.
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  int jobs = o.jobs > 0 ? std::min(o.jobs, cores) : cores;
+  if (o.jobs > cores && !o.quiet)
+    std::fprintf(stderr, "bodyfit: warning: --jobs %d: using %d (the hardware threads of this machine)\n", o.jobs,
+                 cores);
+  jobs = std::max(1, std::min<int>(jobs, static_cast<int>(std::max<size_t>(items.size(), 1))));
   if (jobs > 1) cv::setNumThreads(1);  // parallel over items, not inside OpenCV calls
 
   std::vector<ItemReport> reports(items.size());
@@ -214,14 +285,25 @@ int RunBatch(const FitCommandOptions& o) {
     }
   };
   std::vector<std::thread> threads;
-  for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
+  for (int t = 1; t < jobs; ++t) {
+    try {
+      threads.emplace_back(worker);
+    } catch (const std::system_error& e) {
+      // Out of threads or memory for their stacks: run on the ones there are (at least this one).
+      std::fprintf(stderr, "bodyfit: warning: could only start %zu of %d threads (%s)\n", threads.size() + 1, jobs,
+                   e.what());
+      break;
+    }
+  }
+  jobs = static_cast<int>(threads.size()) + 1;
   worker();
   for (std::thread& t : threads) t.join();
 
-  int ok = 0, failed = 0, nothing = 0, before = 0, people = 0;
+  int ok = 0, failed = 0, nothing = 0, before = 0, before_ok = 0, people = 0;
   nlohmann::json list = nlohmann::json::array();
   for (const ItemReport& r : reports) {
     ok += r.status == "ok";
+    before_ok += r.status == "done before" && r.previous_status == "ok";
     failed += r.status == "failed";
     nothing += r.status == "nothing fitted";
     before += r.status == "done before";
@@ -246,7 +328,7 @@ int RunBatch(const FitCommandOptions& o) {
     std::printf("%zu items: %d ok, %d nothing fitted, %d failed, %d done before; %d people in %.2f s (%d jobs) -> %s/summary.json\n",
                 reports.size(), ok, nothing, failed, before, people, seconds, jobs, o.out_dir.c_str());
   if (failed > 0) return kExitBadInput;
-  if (ok + before == 0) return kExitNothingDone;
+  if (ok + before_ok == 0) return kExitNothingDone;
   return kExitOk;
 }
 

@@ -5,9 +5,35 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <sstream>
 #include <string>
 
+#include "bodyfit/core/error.h"
+
 namespace bodyfit {
+
+// A bad command line found after parsing (a flag value that contradicts the image or another
+// flag): main prints it like any error and exits with kExitUsage.
+class UsageError : public Error {
+ public:
+  explicit UsageError(const std::string& message) : Error(message) {}
+};
+
+class UsageErrorBuilder {
+ public:
+  UsageErrorBuilder() = default;
+  UsageErrorBuilder(const UsageErrorBuilder&) = delete;
+  UsageErrorBuilder& operator=(const UsageErrorBuilder&) = delete;
+  [[noreturn]] ~UsageErrorBuilder() noexcept(false) { throw UsageError(stream_.str()); }
+  template <typename T>
+  UsageErrorBuilder& operator<<(const T& value) {
+    stream_ << value;
+    return *this;
+  }
+
+ private:
+  std::ostringstream stream_;
+};
 
 // Exit codes of the bodyfit binary (documented in README "Exit codes").
 enum ExitCode : int {
@@ -28,3 +54,9 @@ void RegisterFitCommand(CLI::App* app, CommandRunner* runner);
 void RegisterPriorCommands(CLI::App* app, CommandRunner* runner);
 
 }  // namespace bodyfit
+
+// Like BODYFIT_CHECK, but throws UsageError (exit 2).
+#define BODYFIT_USAGE_CHECK(condition) \
+  if (condition) {                     \
+  } else                               \
+    ::bodyfit::UsageErrorBuilder()

@@ -3,8 +3,11 @@
 // DIR/<stem>_<person>.glb (and .obj/.ply on request), DIR/<stem>_overlay.png (all people over the
 // photo), DIR/<stem>_side.png (side view) and a debug drawing DIR/<stem>_keypoints.png.
 // With --images DIR or --list FILE it runs in batch mode (app/batch.h).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
+#include <sstream>
 
 #include "batch.h"
 #include "bodyfit/core/error.h"
@@ -15,26 +18,68 @@
 namespace bodyfit {
 namespace {
 
-int RunFit(const FitCommandOptions& o) {
+// A CLI11 check that the value is a finite number in [lo, hi] (lo_open / hi_open: exclusive).
+// CLI::Range lets NaN through (every comparison with NaN is false).
+CLI::Validator FiniteIn(double lo, double hi, bool lo_open = false, bool hi_open = false) {
+  std::ostringstream desc;
+  desc << (lo_open ? "(" : "[") << lo << ", " << hi << (hi_open ? ")" : "]");
+  const std::string range = desc.str();
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        double v = 0.0;
+        size_t used = 0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::exception&) {
+          return "'" + text + "' is not a number";
+        }
+        if (used != text.size() || !std::isfinite(v)) return "'" + text + "' is not a finite number";
+        if ((lo_open ? v <= lo : v < lo) || (hi_open ? v >= hi : v > hi)) return text + " is outside " + range;
+        return std::string();
+      },
+      "NUMBER in " + range);
+}
+
+// A CLI11 check that the value is a whole number >= lo (CLI::NonNegativeNumber's message prints
+// DBL_MAX in full).
+CLI::Validator IntAtLeast(long lo) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        long v = 0;
+        size_t used = 0;
+        try {
+          v = std::stol(text, &used);
+        } catch (const std::exception&) {
+          return "'" + text + "' is not a whole number";
+        }
+        if (used != text.size()) return "'" + text + "' is not a whole number";
+        if (v < lo) return text + " is below " + std::to_string(lo);
+        return std::string();
+      },
+      "INT >= " + std::to_string(lo));
+}
+
+int RunFit(FitCommandOptions& o) {
+  ValidateFitCommand(&o);
   if (!o.images_dir.empty() || !o.list_path.empty()) {
-    BODYFIT_CHECK(o.image_path.empty()) << "--image cannot be combined with --images or --list";
-    BODYFIT_CHECK(o.images_dir.empty() || o.list_path.empty()) << "--images and --list are exclusive";
+    BODYFIT_USAGE_CHECK(o.image_path.empty()) << "--image cannot be combined with --images or --list";
+    BODYFIT_USAGE_CHECK(o.images_dir.empty() || o.list_path.empty()) << "--images and --list are exclusive";
     return RunBatch(o);
   }
-  if (o.keypoints_path.empty()) {
-    std::cerr << "bodyfit: error: fit: --keypoints is required (or --images/--list for batch mode)\n";
-    return kExitUsage;
-  }
-  BODYFIT_CHECK(o.shard.empty()) << "--shard needs batch mode (--images or --list)";
+  BODYFIT_USAGE_CHECK(!o.keypoints_path.empty()) << "fit: --keypoints is required (or --images/--list for batch mode)";
+  BODYFIT_USAGE_CHECK(o.shard.empty()) << "--shard needs batch mode (--images or --list)";
   const FitContext ctx = MakeFitContext(o);
   const ItemReport r = FitItem(ctx, o.image_path, o.keypoints_path);
   for (const std::string& m : r.messages) std::cerr << "bodyfit: warning: " << m << "\n";
-  if (r.status != "ok") std::cerr << "bodyfit: " << r.error << "\n";
+  if (r.status == "failed")
+    std::cerr << "bodyfit: error: " << r.error << "\n";
+  else if (r.status != "ok")
+    std::cerr << "bodyfit: " << r.error << "\n";
   if (!o.quiet) {
     for (const std::string& line : r.person_lines) std::printf("%s\n", line.c_str());
     std::printf("fitted %d of %d people in %.2f s\n", r.fitted, r.people, r.seconds);
   }
-  return r.status == "ok" ? kExitOk : kExitNothingDone;
+  return r.status == "ok" ? kExitOk : r.status == "failed" ? kExitBadInput : kExitNothingDone;
 }
 
 }  // namespace
@@ -49,24 +94,48 @@ void RegisterFitCommand(CLI::App* app, CommandRunner* runner) {
   cmd->add_option("--out", o->out_dir, "Output directory")->required();
   cmd->add_option("--images", o->images_dir, "Batch: folder of images, paired with --keypoints (see README)");
   cmd->add_option("--list", o->list_path, "Batch: file with one 'IMAGE KEYPOINTS' pair per line");
-  cmd->add_option("--jobs", o->jobs, "Batch: parallel items (0: all cores)")->capture_default_str();
+  cmd->add_option("--jobs", o->jobs, "Batch: parallel items (0: all cores; at most the machine's hardware threads)")
+      ->check(IntAtLeast(0))
+      ->capture_default_str();
+  cmd->add_option("--item-timeout", o->item_timeout_s,
+                  "Batch and single: seconds after which an item's remaining people are skipped (0: none)")
+      ->check(FiniteIn(0, 1e9))
+      ->capture_default_str();
   cmd->add_option("--shard", o->shard, "Batch: process the items with index %% N == I (I/N, e.g. 0/4)");
   cmd->add_flag("--overwrite", o->overwrite, "Batch: redo items that are already finished");
   cmd->add_option("--keypoint-format", o->keypoint_format, "Force a keypoint format")
       ->check(CLI::IsMember({"auto", "openpose", "coco", "coco-list", "mediapipe"}))
       ->capture_default_str();
   cmd->add_option("--model", o->model_path, "Body model file (.bfm or SMPL-family .npz)")->capture_default_str();
-  cmd->add_option("--person", o->person, "Fit only this person (0-based index in the file)");
-  cmd->add_option("--max-people", o->max_people, "Fit at most this many people (0: all)");
-  cmd->add_option("--min-confidence", o->min_confidence, "Ignore keypoints below this confidence")->capture_default_str();
-  cmd->add_option("--focal", o->focal, "Focal length in px (default: max(width, height))");
-  cmd->add_option("--fov", o->fov_deg, "Horizontal field of view in degrees (instead of --focal)");
-  cmd->add_option("--principal-point", o->principal_point, "CX,CY in px (default: image centre)")->delimiter(',');
+  cmd->add_option("--person", o->person, "Fit only this person (0-based index in the file)")
+      ->check(IntAtLeast(0));
+  cmd->add_option("--max-people", o->max_people, "Fit at most the first N people of a file (0: all)")
+      ->check(IntAtLeast(0))
+      ->capture_default_str();
+  cmd->add_option("--max-megapixels", o->max_megapixels,
+                  "Refuse photos (checked on the header, before decoding) and --image-size above this size")
+      ->check(FiniteIn(0, 1e4, /*lo_open=*/true))
+      ->capture_default_str();
+  cmd->add_option("--max-keypoint-mb", o->max_keypoint_mb, "Refuse keypoint files larger than this (MiB)")
+      ->check(FiniteIn(0, 1e6, /*lo_open=*/true))
+      ->capture_default_str();
+  cmd->add_option("--min-confidence", o->min_confidence, "Ignore keypoints below this confidence")
+      ->check(FiniteIn(0, 1))
+      ->capture_default_str();
+  cmd->add_option("--focal", o->focal, "Focal length in px (default: max(width, height))")
+      ->check(FiniteIn(0, 1e9, /*lo_open=*/true));
+  cmd->add_option("--fov", o->fov_deg, "Horizontal field of view in degrees (instead of --focal)")
+      ->check(FiniteIn(0, 179, /*lo_open=*/true, /*hi_open=*/true));
+  cmd->add_option("--principal-point", o->principal_point, "CX,CY in px (default: image centre)")
+      ->delimiter(',')
+      ->check(FiniteIn(-1e9, 1e9));
   cmd->add_option("--intrinsics", o->intrinsics_path, "JSON with fx, fy, cx, cy or K (3x3)");
   cmd->add_option("--image-size", o->image_size, "WxH when there is no --image");
   cmd->add_option("--init", o->init_path, "Initial estimate (bodyfit/smplx JSON or an SMPL dump, see README)");
   cmd->add_option("--init-key", o->init_key, "Member of the --init JSON to read (e.g. spin_static_fit)");
-  cmd->add_option("--init-weight", o->init_weight, "Weight of the soft anchor to --init")->capture_default_str();
+  cmd->add_option("--init-weight", o->init_weight, "Weight of the soft anchor to --init")
+      ->check(FiniteIn(0, 1e9))
+      ->capture_default_str();
   cmd->add_option("--starts", o->starts,
                   "Also fit from this many typical poses of the prior (GMM means); best energy wins. 0: faster, "
                   "rest pose only")
@@ -93,7 +162,11 @@ void RegisterFitCommand(CLI::App* app, CommandRunner* runner) {
                   "Also write <stem>_<person>.obj or .ply (posed mesh, camera frame, metres)")
       ->check(CLI::IsMember({"obj", "ply"}));
   cmd->add_flag("--quiet", o->quiet, "Print nothing on success");
-  cmd->callback([o, runner] { *runner = [o] { return RunFit(*o); }; });
+  cmd->callback([o, cmd, runner] {
+    o->focal_given = cmd->count("--focal") > 0;
+    o->fov_given = cmd->count("--fov") > 0;
+    *runner = [o] { return RunFit(*o); };
+  });
 }
 
 }  // namespace bodyfit

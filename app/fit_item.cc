@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "fit_item.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <optional>
+#include <regex>
 #include <sstream>
 
 #include "bodyfit/core/error.h"
@@ -22,7 +24,9 @@
 #include "bodyfit/model/lbs.h"
 #include "bodyfit/prior/named_prior.h"
 #include "bodyfit/render/debug_drawing.h"
+#include "bodyfit/render/image_io.h"
 #include "bodyfit/render/overlay.h"
+#include "commands.h"
 
 namespace bodyfit {
 namespace {
@@ -57,6 +61,7 @@ PinholeCamera ReadIntrinsicsFile(const std::string& path, int width, int height)
   BODYFIT_CHECK(std::isfinite(c.fx) && std::isfinite(c.fy) && c.fx > 0 && c.fy > 0 && std::isfinite(c.cx) &&
                 std::isfinite(c.cy))
       << path << ": focal lengths must be positive and all intrinsics finite";
+  CheckCamera(c, path);
   return c;
 }
 
@@ -64,7 +69,7 @@ PinholeCamera ReadIntrinsicsFile(const std::string& path, int width, int height)
 // The plain meshes are in the camera frame (OpenCV, metres), like joints_3d in the JSON; the .glb
 // converts to glTF's +y-up, -z-forward frame (see io/gltf_writer.h).
 void WritePersonMeshes(const FitCommandOptions& o, const BodyModel& model, const FitResult& r, const FitInput& input,
-                       const FitRecordInfo& info, const std::string& base) {
+                       const FitRecordInfo& info, const std::string& base, OutputSet* outputs) {
   if (!o.no_gltf) {
     GltfExportOptions gltf;
     gltf.include_baked_mesh = o.gltf_baked_mesh;
@@ -72,13 +77,72 @@ void WritePersonMeshes(const FitCommandOptions& o, const BodyModel& model, const
     gltf.extras = {{"image", info.image_path},       {"keypoints", info.keypoints_path},
                    {"person_index", info.person_index}, {"person_id", info.person_id},
                    {"mean_error_px", r.mean_error_px}};
-    WriteBodyGlb(base + ".glb", model, r.params, input.camera, gltf);
+    WriteBodyGlb(outputs->Stage(base + ".glb"), model, r.params, input.camera, gltf);
   }
   if (!o.mesh_format.empty())
-    WriteMesh(base + "." + o.mesh_format, PoseBody(model, r.params, /*with_mesh=*/true).vertices, model.faces);
+    WriteMesh(outputs->Stage(base + "." + o.mesh_format), PoseBody(model, r.params, /*with_mesh=*/true).vertices,
+              model.faces);
+}
+
+// Files of an earlier run of item `stem` in `dir` (the names FitItem writes) that are not in
+// `keep`: removed after a complete new set is in place, so a rerun on a file with fewer people
+// leaves no stale <stem>_<N>.json.
+void RemoveStaleItemFiles(const std::string& dir, const std::string& stem, const std::vector<std::string>& keep) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() <= stem.size() + 1 || name.compare(0, stem.size() + 1, stem + "_") != 0) continue;
+    const std::string rest = name.substr(stem.size() + 1);
+    static const std::regex kItemFile(R"(([0-9]+\.(json|glb|obj|ply))|overlay\.png|side\.png|keypoints\.png)");
+    if (!std::regex_match(rest, kItemFile)) continue;
+    const std::string path = dir + "/" + name;
+    if (std::find(keep.begin(), keep.end(), path) == keep.end()) fs::remove(e.path(), ec);
+  }
 }
 
 }  // namespace
+
+void ValidateFitCommand(FitCommandOptions* o) {
+  BODYFIT_USAGE_CHECK(!(o->focal_given && o->fov_given)) << "--focal and --fov are exclusive";
+  BODYFIT_USAGE_CHECK(o->principal_point.empty() || o->principal_point.size() == 2)
+      << "--principal-point needs CX,CY";
+  const int64_t max_pixels = static_cast<int64_t>(o->max_megapixels * 1e6);
+  if (!o->image_size.empty()) {
+    long long w = 0, h = 0;
+    char x = 0;
+    std::string rest;
+    std::istringstream ss(o->image_size);
+    BODYFIT_USAGE_CHECK((ss >> w >> x >> h) && !(ss >> rest) && (x == 'x' || x == 'X') && w > 0 && h > 0)
+        << "--image-size '" << o->image_size << "': expected WxH, e.g. 1920x1080";
+    BODYFIT_USAGE_CHECK(w <= max_pixels && h <= max_pixels && w * h <= max_pixels)
+        << "--image-size '" << o->image_size << "': " << 1e-6 * static_cast<double>(w) * static_cast<double>(h)
+        << " MP is over the limit of " << o->max_megapixels << " MP (raise it with --max-megapixels)";
+    o->image_size_width = static_cast<int>(w);
+    o->image_size_height = static_cast<int>(h);
+  }
+  if (!o->shard.empty()) {
+    long i = -1, n = 0;
+    char slash = 0;
+    std::istringstream ss(o->shard);
+    std::string rest;
+    BODYFIT_USAGE_CHECK((ss >> i >> slash >> n) && slash == '/' && !(ss >> rest) && n > 0 && i >= 0 && i < n)
+        << "--shard '" << o->shard << "': expected I/N with 0 <= I < N, e.g. 0/4";
+  }
+}
+
+void CheckCamera(const PinholeCamera& c, const std::string& source) {
+  const double size = std::max(c.width, c.height);
+  BODYFIT_CHECK(std::isfinite(c.fx) && std::isfinite(c.fy) && c.fx >= 0.004 * size && c.fy >= 0.004 * size &&
+                c.fx <= 100 * size && c.fy <= 100 * size)
+      << source << ": focal length " << c.fx << (c.fy != c.fx ? ", " + std::to_string(c.fy) : std::string())
+      << " px is outside [" << 0.004 * size << ", " << 100 * size << "] px for a " << c.width << " x " << c.height
+      << " image (a normalised K? multiply its first two rows by the image size)";
+  BODYFIT_CHECK(std::isfinite(c.cx) && std::isfinite(c.cy) && c.cx >= -c.width && c.cx <= 2.0 * c.width &&
+                c.cy >= -c.height && c.cy <= 2.0 * c.height)
+      << source << ": principal point " << c.cx << ", " << c.cy << " px is more than one image size outside the "
+      << c.width << " x " << c.height << " image";
+}
 
 std::string ItemStem(const std::string& image_path, const std::string& keypoints_path) {
   std::string stem = std::filesystem::path(image_path.empty() ? keypoints_path : image_path).stem().string();
@@ -92,9 +156,6 @@ std::string ItemStem(const std::string& image_path, const std::string& keypoints
 FitContext MakeFitContext(const FitCommandOptions& o) {
   FitContext ctx;
   ctx.command = &o;
-  BODYFIT_CHECK(!(o.focal > 0 && o.fov_deg > 0)) << "--focal and --fov are exclusive";
-  BODYFIT_CHECK(o.fov_deg <= 0 || o.fov_deg < 179) << "--fov must be in (0, 179) degrees";
-  BODYFIT_CHECK(o.principal_point.empty() || o.principal_point.size() == 2) << "--principal-point needs CX,CY";
   ctx.model = std::make_shared<const BodyModel>(LoadBodyModel(o.model_path));
   ctx.options.min_confidence = o.min_confidence;
   ctx.options.init_weight = o.init_weight;
@@ -113,7 +174,10 @@ FitContext MakeFitContext(const FitCommandOptions& o) {
   return ctx;
 }
 
-ItemReport FitItem(const FitContext& ctx, const std::string& image_path, const std::string& keypoints_path) {
+namespace {
+
+ItemReport FitItemInto(const FitContext& ctx, const std::string& image_path, const std::string& keypoints_path,
+                       OutputSet* out_set) {
   const auto t0 = std::chrono::steady_clock::now();
   const FitCommandOptions& o = *ctx.command;
   const BodyModel& model = *ctx.model;
@@ -127,25 +191,13 @@ ItemReport FitItem(const FitContext& ctx, const std::string& image_path, const s
   int width = 0, height = 0;
   if (!image_path.empty()) {
     BODYFIT_CHECK(FileExists(image_path)) << image_path << ": cannot open image";
-    try {
-      image = cv::imread(image_path, cv::IMREAD_COLOR);
-    } catch (const cv::Exception&) {
-      image = cv::Mat();
-    }
-    BODYFIT_CHECK(!image.empty()) << image_path << ": cannot decode image";
+    image = ReadImageWithinBudget(image_path, static_cast<int64_t>(o.max_megapixels * 1e6));
     width = image.cols;
     height = image.rows;
   }
-  if (!o.image_size.empty()) {
-    int w = 0, h = 0;
-    char x = 0;
-    std::istringstream ss(o.image_size);
-    BODYFIT_CHECK((ss >> w >> x >> h) && (x == 'x' || x == 'X') && w > 0 && h > 0)
-        << "--image-size '" << o.image_size << "': expected WxH, e.g. 1920x1080";
-    if (image.empty()) {
-      width = w;
-      height = h;
-    }
+  if (image.empty() && o.image_size_width > 0) {
+    width = o.image_size_width;
+    height = o.image_size_height;
   }
   BODYFIT_CHECK(width > 0 && height > 0) << "no image size: give --image or --image-size WxH";
 
@@ -154,11 +206,20 @@ ItemReport FitItem(const FitContext& ctx, const std::string& image_path, const s
                                                    : ReadIntrinsicsFile(o.intrinsics_path, width, height);
   camera.width = width;
   camera.height = height;
-  if (o.focal > 0) camera.fx = camera.fy = o.focal;
-  if (o.fov_deg > 0) camera.fx = camera.fy = PinholeCamera::FocalFromFov(o.fov_deg, width);
+  if (o.focal_given) camera.fx = camera.fy = o.focal;
+  if (o.fov_given) camera.fx = camera.fy = PinholeCamera::FocalFromFov(o.fov_deg, width);
   if (!o.principal_point.empty()) {
     camera.cx = o.principal_point[0];
     camera.cy = o.principal_point[1];
+  }
+  if (o.focal_given || o.fov_given || !o.principal_point.empty()) {
+    try {
+      CheckCamera(camera, o.focal_given ? "--focal" : o.fov_given ? "--fov" : "--principal-point");
+    } catch (const UsageError&) {
+      throw;
+    } catch (const Error& e) {
+      throw UsageError(e.what());
+    }
   }
 
   // Keypoints.
@@ -166,6 +227,7 @@ ItemReport FitItem(const FitContext& ctx, const std::string& image_path, const s
   read_options.image = image_path.empty() ? "" : std::filesystem::path(image_path).filename().string();
   read_options.image_width = width;
   read_options.image_height = height;
+  read_options.max_file_bytes = static_cast<uint64_t>(o.max_keypoint_mb * 1024 * 1024);
   const KeypointFile file = ReadKeypoints(keypoints_path, o.keypoint_format, read_options);
 
   std::optional<InitEstimate> init;
@@ -178,7 +240,12 @@ ItemReport FitItem(const FitContext& ctx, const std::string& image_path, const s
     chosen.push_back(o.person);
   } else {
     for (int i = 0; i < static_cast<int>(file.people.size()); ++i) chosen.push_back(i);
-    if (o.max_people > 0 && static_cast<int>(chosen.size()) > o.max_people) chosen.resize(o.max_people);
+    if (o.max_people > 0 && static_cast<int>(chosen.size()) > o.max_people) {
+      report.messages.push_back(keypoints_path + ": " + std::to_string(chosen.size()) + " people, fitting the first " +
+                                std::to_string(o.max_people) + " (--max-people); " +
+                                std::to_string(chosen.size() - o.max_people) + " skipped");
+      chosen.resize(o.max_people);
+    }
   }
   report.people = static_cast<int>(chosen.size());
   const auto finish = [&](const std::string& status) {
@@ -194,7 +261,20 @@ ItemReport FitItem(const FitContext& ctx, const std::string& image_path, const s
   std::vector<FitInput> inputs(chosen.size());
   std::vector<FitResult> results(chosen.size());
   double error_sum = 0.0;
+  int optimiser_failed = 0;
+  std::string optimiser_message;
+  OutputSet& outputs = *out_set;
+  std::vector<std::pair<std::string, std::string>> params_files;  // final path, JSON: staged last
   for (size_t n = 0; n < chosen.size(); ++n) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (o.item_timeout_s > 0 && elapsed > o.item_timeout_s) {
+      report.messages.push_back(keypoints_path + ": --item-timeout " + std::to_string(o.item_timeout_s) +
+                                " s reached after " + std::to_string(n) + " people; " +
+                                std::to_string(chosen.size() - n) + " skipped");
+      for (size_t m = n; m < chosen.size(); ++m) inputs[m].keypoints = file.people[chosen[m]].keypoints.points;
+      for (size_t m = n; m < chosen.size(); ++m) inputs[m].camera = camera;
+      break;
+    }
     const PersonKeypoints& person = file.people[chosen[n]];
     FitInput& input = inputs[n];
     input.keypoints = person.keypoints.points;
@@ -207,6 +287,10 @@ ItemReport FitItem(const FitContext& ctx, const std::string& image_path, const s
     const FitResult& r = results[n];
     if (!r.ok) {
       report.messages.push_back(keypoints_path + ": person " + std::to_string(chosen[n]) + " skipped: " + r.message);
+      const bool all_failed = !r.attempts.empty() && std::all_of(r.attempts.begin(), r.attempts.end(),
+                                                                  [](const FitAttempt& a) { return a.failed; });
+      if (all_failed && optimiser_failed++ == 0)
+        optimiser_message = keypoints_path + ": person " + std::to_string(chosen[n]) + ": " + r.message;
       continue;
     }
     for (const std::string& w : r.warnings)
@@ -220,8 +304,8 @@ ItemReport FitItem(const FitContext& ctx, const std::string& image_path, const s
     info.person_index = chosen[n];
     info.person_id = person.id;
     const std::string base = o.out_dir + "/" + report.stem + "_" + std::to_string(chosen[n]);
-    WriteFileAtomically(base + ".json", FitResultToJson(r, input, info).dump(2) + "\n");
-    WritePersonMeshes(o, model, r, input, info, base);
+    params_files.emplace_back(base + ".json", FitResultToJson(r, input, info).dump(2) + "\n");
+    WritePersonMeshes(o, model, r, input, info, base, &outputs);
     ++report.fitted;
     error_sum += r.mean_error_px;
     char line[512];
@@ -231,20 +315,42 @@ ItemReport FitItem(const FitContext& ctx, const std::string& image_path, const s
   }
   std::vector<DrawnPerson> drawn;
   for (size_t n = 0; n < chosen.size(); ++n) drawn.push_back({&inputs[n], &results[n]});
+  if (report.fitted == 0 && optimiser_failed > 0) {
+    report.error = optimiser_message;  // nothing written: the outputs are discarded
+    return finish("failed");
+  }
+  const std::string base = o.out_dir + "/" + report.stem;
   if (!o.no_debug_image)
-    WritePng(o.out_dir + "/" + report.stem + "_keypoints.png", DrawKeypointDebug(image, drawn, ctx.options.min_confidence));
+    WritePng(outputs.Stage(base + "_keypoints.png"), DrawKeypointDebug(image, drawn, ctx.options.min_confidence));
   if (report.fitted > 0) {
     OverlayOptions overlay;
     overlay.min_confidence = ctx.options.min_confidence;
-    if (!o.no_overlay)
-      WritePng(o.out_dir + "/" + report.stem + "_overlay.png", RenderOverlay(image, model, drawn, overlay));
-    if (!o.no_side_view)
-      WritePng(o.out_dir + "/" + report.stem + "_side.png", RenderSideView(model, drawn, overlay));
+    if (!o.no_overlay) WritePng(outputs.Stage(base + "_overlay.png"), RenderOverlay(image, model, drawn, overlay));
+    if (!o.no_side_view) WritePng(outputs.Stage(base + "_side.png"), RenderSideView(model, drawn, overlay));
+  }
+  for (const auto& [path, json] : params_files) WriteFileAtomically(outputs.Stage(path), json);
+  const std::vector<std::string> written = outputs.FinalPaths();
+  outputs.Commit();
+  if (o.person < 0) RemoveStaleItemFiles(o.out_dir, report.stem, written);
+  if (report.fitted > 0) {
     report.mean_error_px = error_sum / report.fitted;
     return finish("ok");
   }
   report.error = "no person could be fitted";
   return finish("nothing fitted");
+}
+
+}  // namespace
+
+ItemReport FitItem(const FitContext& ctx, const std::string& image_path, const std::string& keypoints_path) {
+  OutputSet outputs;  // removes whatever was staged if this throws
+  try {
+    return FitItemInto(ctx, image_path, keypoints_path, &outputs);
+  } catch (const UsageError&) {
+    throw;
+  } catch (const Error& e) {
+    throw Error(outputs.WithFinalPaths(e.what()));  // name out/x.glb, not its staging name
+  }
 }
 
 }  // namespace bodyfit

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "bodyfit/fit/fit_options.h"
+#include "bodyfit/geometry/camera.h"
 #include "bodyfit/model/body_model.h"
 
 namespace bodyfit {
@@ -21,15 +22,27 @@ struct FitCommandOptions {
   // Batch mode: a folder of images (with --keypoints a folder or one file for all), or a list.
   std::string images_dir;
   std::string list_path;
-  int jobs = 0;  // 0: all cores
+  int jobs = 0;  // 0: all cores; more than the machine's hardware threads are clamped to those
   std::string shard;  // "I/N"
   bool overwrite = false;
+  // Per item: once this many seconds have passed, the people not yet started are skipped (with a
+  // message); a person's fit in progress is not interrupted (the solver's iteration limits bound
+  // it). 0: no limit.
+  double item_timeout_s = 0.0;
 
   std::string out_dir;
   std::string keypoint_format = "auto";
   std::string model_path;
   int person = -1;
-  int max_people = 0;
+  // People fitted per image: the first max_people of the file (0: all); the rest are skipped
+  // with a warning. 100 bounds a file with thousands of (duplicate) annotations.
+  int max_people = 100;
+  // Pixel budget for a photo (--max-megapixels), checked on the file header before decoding,
+  // and for --image-size.
+  double max_megapixels = 100.0;
+  // Largest keypoint file read (--max-keypoint-mb): the JSON is parsed in memory, about 8 bytes
+  // of RAM per byte of file.
+  double max_keypoint_mb = 64.0;
   double min_confidence = 0.1;
   double focal = 0.0;
   double fov_deg = 0.0;
@@ -50,7 +63,21 @@ struct FitCommandOptions {
   bool no_side_view = false;
   std::string mesh_format;  // "", "obj" or "ply"
   bool quiet = false;
+
+  // Filled by ValidateFitCommand from the strings above.
+  int image_size_width = 0, image_size_height = 0;  // --image-size, 0 if not given
+  bool focal_given = false, fov_given = false;
 };
+
+// Checks the options that need no file: exclusive and dependent options, --image-size syntax
+// and pixel budget, --shard syntax. Fills the parsed fields. Throws UsageError (exit 2).
+void ValidateFitCommand(FitCommandOptions* o);
+
+// Checks a camera against its image: focal lengths in [0.004, 100] x max(width, height) px
+// (0.004: a 179-degree field of view; a normalised K, fx about 1, falls below) and the
+// principal point within one image size of the image (cx in [-width, 2 width], likewise cy).
+// `source` names where the values came from and starts the message. Throws Error.
+void CheckCamera(const PinholeCamera& camera, const std::string& source);
 
 // Read-only state shared by all items of a run.
 struct FitContext {
@@ -68,6 +95,7 @@ struct ItemReport {
   std::string keypoints;
   std::string stem;
   std::string status;  // "ok", "nothing fitted", "failed", "done before" (resume)
+  std::string previous_status;  // for "done before": the recorded status ("ok" or "nothing fitted")
   int people = 0;      // people chosen in the file
   int fitted = 0;
   double mean_error_px = 0.0;  // over fitted people
@@ -82,7 +110,13 @@ std::string ItemStem(const std::string& image_path, const std::string& keypoints
 
 // Fits one item and writes its outputs into ctx.command->out_dir. Throws Error for bad input (the
 // caller decides whether that ends the run); a valid file with nobody fittable gives status
-// "nothing fitted".
+// "nothing fitted"; if nobody was fitted because the optimiser failed (Ceres FAILURE in every
+// attempt, e.g. a body behind the camera or a normalised K) the status is "failed" with the
+// reason. The item's files (parameter JSONs, meshes, pictures) are written under staging names
+// and renamed into place together at the end, the parameter JSONs last (core/file.h OutputSet):
+// a failure leaves none of them. Unless --person is given, files of an earlier run with the same
+// stem that this run did not write (<stem>_<N>.{json,glb,obj,ply} of people no longer in the
+// file, <stem>_{overlay,side,keypoints}.png) are removed after the rename.
 ItemReport FitItem(const FitContext& ctx, const std::string& image_path, const std::string& keypoints_path);
 
 }  // namespace bodyfit

@@ -4,9 +4,15 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 
 #include "testing/run_command.h"
@@ -96,7 +102,7 @@ TEST(BatchCliTest, ShardsAreDisjointAndCoverEverything) {
   EXPECT_EQ(seen.size(), 5u);
   const auto bad = RunBodyfit("fit --images " + dir + "/images --keypoints " + dir + "/keypoints --out " + dir +
                               "/s --shard 2/2" + kFast);
-  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_EQ(bad.exit_code, 2);  // a bad command line
   EXPECT_THAT(bad.err, HasSubstr("--shard '2/2'"));
   fs::remove_all(dir);
 }
@@ -112,6 +118,104 @@ TEST(BatchCliTest, ListFileWithRelativePaths) {
   const auto bad = RunBodyfit("fit --list " + dir + "/bad.txt --out " + dir + "/out2" + kFast);
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_THAT(bad.err, HasSubstr("bad.txt:1: expected 'IMAGE KEYPOINTS'"));
+  fs::remove_all(dir);
+}
+
+int CountEntries(const std::string& dir) {
+  if (!fs::exists(dir)) return 0;
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) n += 1 + 0 * e.is_regular_file();
+  return n;
+}
+
+// Issue 18, data loss: two items with one output stem overwrote each other's files and were both
+// reported ok. Now the batch is refused before any work, naming both.
+TEST(BatchCliTest, ItemsWithTheSameOutputStemAreRefusedBeforeAnyWork) {
+  const std::string dir = MakeTempDir("bodyfit_batch");
+  fs::create_directories(dir + "/d1");
+  fs::create_directories(dir + "/d2");
+  fs::copy_file(kKeypoints, dir + "/d1/x_keypoints.json");
+  fs::copy_file(kKeypoints, dir + "/d2/x_keypoints.json");
+  std::ofstream(dir + "/list.txt") << "- d1/x_keypoints.json\n- d2/x_keypoints.json\n";
+  const auto r = RunBodyfit("fit --list " + dir + "/list.txt --image-size 640x480 --out " + dir + "/out" + kFast);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("list.txt: two items have the output stem 'x' (" + dir + "/d1/x_keypoints.json and " +
+                               dir + "/d2/x_keypoints.json)"));
+  EXPECT_EQ(CountEntries(dir + "/out"), 0);
+
+  fs::create_directories(dir + "/images");
+  fs::copy_file(kImage, dir + "/images/a.jpg");
+  cv::imwrite(dir + "/images/a.png", cv::imread(kImage));
+  const auto images = RunBodyfit("fit --images " + dir + "/images --keypoints " + kKeypoints + " --out " + dir +
+                                 "/out" + kFast);
+  EXPECT_EQ(images.exit_code, 1) << images.err;
+  EXPECT_THAT(images.err, HasSubstr("two items have the output stem 'a' ("));
+  EXPECT_EQ(CountEntries(dir + "/out"), 0);
+  fs::remove_all(dir);
+}
+
+// --jobs 100000 aborted ("terminate called without an active exception"): it is clamped to the
+// hardware threads with a warning. A --list that is a folder is an error, not "0 items".
+TEST(BatchCliTest, HugeJobCountsAreClampedAndAListFolderIsAnError) {
+  const std::string dir = MakeFolder();
+  std::ofstream(dir + "/list.txt") << "images/a.jpg keypoints/a_keypoints.json\n";
+  const auto r = RunBodyfit("fit --list " + dir + "/list.txt --jobs 100000 --starts 0 --out " + dir +
+                            "/out --no-overlay --no-side-view --no-gltf --no-debug-image");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("bodyfit: warning: --jobs 100000: using "));
+  EXPECT_LE(Read(dir + "/out/summary.json")["jobs"].get<int>(), 1024);
+  const auto folder = RunBodyfit("fit --list " + dir + "/images --out " + dir + "/out2" + kFast);
+  EXPECT_EQ(folder.exit_code, 1) << folder.err;
+  EXPECT_THAT(folder.err, HasSubstr("images: not a file (--list takes a file"));
+  fs::remove_all(dir);
+}
+
+// Two processes on one --out duplicated the work: the second is refused while the first holds
+// the folder's lock (here the test holds it); different shards may share the folder.
+TEST(BatchCliTest, ASecondBatchOnTheSameOutIsRefusedWhileShardsShare) {
+  const std::string dir = MakeFolder();
+  fs::create_directories(dir + "/out");
+  const int fd = ::open((dir + "/out/.bodyfit.lock").c_str(), O_RDWR | O_CREAT, 0666);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_SH), 0);  // as a running shard holds it
+  const std::string args = "fit --images " + dir + "/images --keypoints " + dir + "/keypoints --out " + dir + "/out";
+  const auto whole = RunBodyfit(args + kFast);
+  EXPECT_EQ(whole.exit_code, 1) << whole.err;
+  EXPECT_THAT(whole.err, HasSubstr("another bodyfit batch is writing into this folder"));
+  EXPECT_FALSE(fs::exists(dir + "/out/summary.json"));
+  // Another shard of the same job shares the folder; the same shard twice does not.
+  const int shard_fd = ::open((dir + "/out/.bodyfit.shard-0-5.lock").c_str(), O_RDWR | O_CREAT, 0666);
+  ASSERT_EQ(::flock(shard_fd, LOCK_EX), 0);
+  const auto same = RunBodyfit(args + " --shard 0/5" + kFast);
+  EXPECT_EQ(same.exit_code, 1);
+  EXPECT_THAT(same.err, HasSubstr(".bodyfit.shard-0-5.lock is locked"));
+  const auto other = RunBodyfit(args + " --shard 4/5" + kFast);  // item e: no keypoints, fails
+  EXPECT_THAT(other.err, ::testing::Not(HasSubstr("another bodyfit batch")));
+  EXPECT_EQ(Read(dir + "/out/summary.json")["total"], 1);
+  ::close(shard_fd);
+  ::close(fd);
+  fs::remove_all(dir);
+}
+
+// Resume remembered only "finished": an item where nobody could be fitted became "done before"
+// and the rerun exited 0 instead of 3. Items leave no temporary or staging files behind.
+TEST(BatchCliTest, ResumeRemembersNothingFittedAndNoTemporariesRemain) {
+  const std::string dir = MakeTempDir("bodyfit_batch");
+  std::ofstream(dir + "/empty_keypoints.json") << R"({"people": []})";
+  std::ofstream(dir + "/list.txt") << "- empty_keypoints.json\n";
+  const std::string args = "fit --list " + dir + "/list.txt --image-size 640x480 --out " + dir + "/out" + kFast;
+  EXPECT_EQ(RunBodyfit(args).exit_code, 3);
+  const auto again = RunBodyfit(args);
+  EXPECT_EQ(again.exit_code, 3) << again.err;
+  const nlohmann::json s = Read(dir + "/out/summary.json");
+  EXPECT_EQ(s["done_before"], 1);
+  EXPECT_EQ(s["items"][0]["previous_status"], "nothing fitted");
+  for (const auto& e : fs::directory_iterator(dir + "/out")) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
+    EXPECT_EQ(name.find(".part."), std::string::npos) << name;
+  }
   fs::remove_all(dir);
 }
 

@@ -32,6 +32,11 @@ TEST(CliTest, UsageErrorsExitWith2) {
   const auto bad = RunBodyfit("no-such-command");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_EQ(CountLines(bad.err), 1) << bad.err;
+  EXPECT_THAT(bad.err, HasSubstr("unknown command 'no-such-command' (commands: "));
+  // With --help after it, CLI11 printed the help and exited 0.
+  const auto bad_help = RunBodyfit("no-such-command --help");
+  EXPECT_EQ(bad_help.exit_code, 2);
+  EXPECT_THAT(bad_help.err, HasSubstr("unknown command 'no-such-command'"));
   const auto missing = RunBodyfit("pose");  // --out is required
   EXPECT_EQ(missing.exit_code, 2);
 }

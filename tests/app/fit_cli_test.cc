@@ -4,6 +4,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -143,7 +146,7 @@ TEST(FitCliTest, BadInputsGiveOneLineAndNoOutput) {
        1, "init.json: pose has 2 values"},
       {"fit --image " + kImage + " --keypoints " + kKeypoints + " --intrinsics " + write("k.json", "{\"fx\": -3}") + out,
        1, "k.json"},
-      {"fit --image " + kImage + " --keypoints " + kKeypoints + " --image-size 12by4" + out, 1, "--image-size"},
+      {"fit --image " + kImage + " --keypoints " + kKeypoints + " --image-size 12by4" + out, 2, "--image-size"},
       {"fit --image " + write("empty.jpg", "") + " --keypoints " + kKeypoints + out, 1, "empty.jpg: cannot decode image"},
       {"fit --image " + kImage + " --keypoints " + write("empty.json", "") + out, 1, "empty.json"},
       {"fit --image " + kImage + " --keypoints " + kKeypoints + " --keypoint-format mediapipe" + out, 1,
@@ -219,6 +222,148 @@ TEST(FitCliTest, OnePixelImageFitsNobody) {
   EXPECT_EQ(tiny.exit_code, 3) << tiny.err;
   EXPECT_THAT(tiny.err, HasSubstr("person 0 skipped: torso smaller than 1 px"));
   EXPECT_EQ(CountFiles(dir + "/out"), 0);
+  std::filesystem::remove_all(dir);
+}
+
+std::string Be32(uint32_t v) {
+  return std::string{static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8),
+                     static_cast<char>(v)};
+}
+
+// The sample's one person `n` times, as an OpenPose file (confidences zeroed when `zero`).
+std::string ManyPeople(int n, bool zero) {
+  const nlohmann::json sample = nlohmann::json::parse(std::ifstream(kKeypoints));
+  nlohmann::json person = sample["people"][0];
+  if (zero)
+    for (size_t k = 2; k < person["pose_keypoints_2d"].size(); k += 3) person["pose_keypoints_2d"][k] = 0.0;
+  nlohmann::json people = nlohmann::json::array();
+  for (int i = 0; i < n; ++i) people.push_back(person);
+  return nlohmann::json{{"version", 1.3}, {"people", people}}.dump();
+}
+
+// Issue 18: values that parse but make the work unbounded, or contradict the image, are refused
+// where they enter: one line, exit 2 for a flag and 1 for a file, nothing written.
+TEST(FitCliTest, HostileValuesAndLimitsGiveOneLineTheRightExitAndNoOutput) {
+  const std::string dir = MakeTempDir();
+  const auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir + "/" + name, std::ios::binary) << text;
+    return dir + "/" + name;
+  };
+  // 100000 x 100000 RGB declared in 45 bytes (30 GB if decoded).
+  const std::string huge_png = write("huge.png", std::string("\x89PNG\r\n\x1a\n", 8) + Be32(13) + "IHDR" +
+                                                     Be32(100000) + Be32(100000) + std::string("\x08\x02\0\0\0", 5) +
+                                                     Be32(0) + Be32(4) + "IDAT" + "junk" + Be32(0));
+  struct Case {
+    std::string args;
+    int exit_code;
+    std::string message;
+  };
+  const std::string base = "fit --image " + kImage + " --keypoints " + kKeypoints + " --out " + dir + "/out ";
+  const std::vector<Case> cases = {
+      {base + "--focal -500", 2, "--focal: -500 is outside (0, 1e+09]"},
+      {base + "--focal nan", 2, "--focal: 'nan' is not a finite number"},
+      {base + "--focal 1e-6", 2, "--focal: focal length 1e-06 px is outside [2.56, 64000] px for a 640 x"},
+      {base + "--fov 0", 2, "--fov: 0 is outside (0, 179)"},
+      {base + "--fov inf", 2, "--fov: 'inf' is not a finite number"},
+      {base + "--max-people -3", 2, "--max-people: -3 is below 0"},
+      {base + "--person -1", 2, "--person: -1 is below 0"},
+      {base + "--min-confidence 2", 2, "--min-confidence: 2 is outside [0, 1]"},
+      {base + "--jobs -1", 2, "--jobs: -1 is below 0"},
+      {base + "--jobs 2.5", 2, "--jobs: '2.5' is not a whole number"},
+      {base + "--item-timeout -5", 2, "--item-timeout"},
+      {base + "--principal-point nan,nan", 2, "--principal-point: 'nan' is not a finite number"},
+      {base + "--principal-point 1e12,240", 2, "--principal-point"},
+      {base + "--principal-point 5000,240", 2, "--principal-point: principal point 5000, 240 px is more than one"},
+      {"fit --keypoints " + kKeypoints + " --image-size 100000x100000 --out " + dir + "/out", 2,
+       "--image-size '100000x100000': 10000 MP is over the limit of 100 MP"},
+      {"fit --keypoints " + kKeypoints + " --image-size 640x480x3 --out " + dir + "/out", 2, "expected WxH"},
+      {"fit --image " + huge_png + " --keypoints " + kKeypoints + " --out " + dir + "/out", 1,
+       "huge.png: 100000 x 100000 px (10000 MP) is over the limit of 100 MP (raise it with --max-megapixels)"},
+      {base + "--max-megapixels 0.1", 1, "000000000785.jpg: 640 x 4"},
+      {base + "--intrinsics " + write("far.json", R"({"fx": 500, "cx": 1e12, "cy": 240})"), 1,
+       "far.json: principal point 1e+12, 240 px"},
+      {base + "--intrinsics " + write("tiny.json", R"({"fx": 1e-6})"), 1, "tiny.json: focal length 1e-06"},
+      {base + "--intrinsics " + write("normalised.json", R"({"K": [[1.2, 0, 0.5], [0, 1.2, 0.5], [0, 0, 1]]})"), 1,
+       "normalised.json: focal length 1.2 px is outside [2.56, 64000] px for a 640 x 4"},
+      {base + "--max-keypoint-mb 0.0001", 1, "000000000785_keypoints.json: "},
+      {base + "--shard 0/2", 2, "--shard needs batch mode"},
+  };
+  for (const Case& c : cases) {
+    const auto r = RunBodyfit(c.args);
+    EXPECT_EQ(r.exit_code, c.exit_code) << c.args << "\n" << r.err;
+    EXPECT_EQ(CountLines(r.err), 1) << c.args << "\n" << r.err;
+    EXPECT_THAT(r.err, HasSubstr(c.message)) << c.args;
+    EXPECT_THAT(r.err, HasSubstr("bodyfit: error: ")) << c.args;
+    EXPECT_EQ(CountFiles(dir + "/out"), 0) << c.args;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// A body placed behind the camera by --init: every attempt's optimiser fails. That is a failure
+// (exit 1, the reason, no parameter file of nulls), and Ceres' own log lines stay off stderr.
+TEST(FitCliTest, AFailedOptimiserIsAFailureWithItsReasonAndNoFiles) {
+  const std::string dir = MakeTempDir();
+  std::string body_pose = "[0";
+  for (int i = 1; i < 69; ++i) body_pose += ",0";
+  std::ofstream(dir + "/behind.json") << R"({"global_orient": [3.14159, 0, 0], "body_pose": )" + body_pose +
+                                             R"(], "betas": [0], "transl": [0, 0, -4]})";
+  const auto r = RunBodyfit("fit --image " + kImage + " --keypoints " + kKeypoints + " --init " + dir +
+                            "/behind.json --flip never --starts 0 --out " + dir + "/out");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("bodyfit: error: " + kKeypoints + ": person 0: the optimiser failed ("));
+  EXPECT_THAT(r.err, ::testing::Not(HasSubstr("trust_region")));  // no glog lines
+  EXPECT_EQ(CountLines(r.err), 2) << r.err;                       // the skip warning and the error
+  EXPECT_THAT(r.out, ::testing::Not(HasSubstr("mean error")));
+  EXPECT_EQ(CountFiles(dir + "/out"), 0);
+  std::filesystem::remove_all(dir);
+}
+
+// --max-people (default 100) bounds the work of a file with thousands of people, and says how
+// many were skipped.
+TEST(FitCliTest, PeopleBeyondMaxPeopleAreSkippedWithAWarning) {
+  const std::string dir = MakeTempDir();
+  std::ofstream(dir + "/crowd.json") << ManyPeople(150, /*zero=*/true);  // nobody fittable: fast
+  const auto r = RunBodyfit("fit --image " + kImage + " --keypoints " + dir + "/crowd.json --out " + dir +
+                            "/out --no-debug-image --quiet");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("crowd.json: 150 people, fitting the first 100 (--max-people); 50 skipped"));
+  EXPECT_THAT(r.err, HasSubstr("person 99 skipped"));
+  EXPECT_THAT(r.err, ::testing::Not(HasSubstr("person 100 skipped")));
+  std::ofstream(dir + "/two.json") << ManyPeople(3, /*zero=*/false);
+  const auto two = RunBodyfit("fit --image " + kImage + " --keypoints " + dir + "/two.json --out " + dir +
+                              "/out2 --max-people 2 --starts 0 --no-overlay --no-side-view --no-gltf --no-debug-image");
+  EXPECT_EQ(two.exit_code, 0) << two.err;
+  EXPECT_THAT(two.err, HasSubstr("two.json: 3 people, fitting the first 2 (--max-people); 1 skipped"));
+  EXPECT_THAT(two.out, HasSubstr("fitted 2 of 2 people"));
+  EXPECT_EQ(CountFiles(dir + "/out2"), 2);
+  std::filesystem::remove_all(dir);
+}
+
+// One item's files appear together or not at all: a write that fails half-way (here the file
+// size limit, as on a full disk) leaves none of them, and a rerun of a file that now has fewer
+// people removes the old person's files.
+TEST(FitCliTest, AFailedWriteLeavesNoFilesAndARerunNoStaleOnes) {
+  const std::string dir = MakeTempDir();
+  const std::string args = " fit --image " + kImage + " --keypoints " + kKeypoints + " --starts 0 --out " + dir + "/out";
+  // 64 KB per file: the parameter JSON fits, the .glb and the pictures do not.
+  const std::string cmd = "sh -c \"trap '' XFSZ; ulimit -f 64; exec '" + std::string(BODYFIT_BINARY) + "'" + args +
+                          "\" > /dev/null 2> " + dir + "/err";
+  const int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << status << " " << testing::Slurp(dir + "/err");
+  EXPECT_THAT(testing::Slurp(dir + "/err"), HasSubstr("out/000000000785_0.glb: write failed"));  // the final name
+  EXPECT_TRUE(std::filesystem::is_directory(dir + "/out"));
+  int entries = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir + "/out")) entries += 1 + 0 * e.is_regular_file();
+  EXPECT_EQ(entries, 0);  // not even the hidden staging files
+
+  std::ofstream(dir + "/s.json") << ManyPeople(2, /*zero=*/false);
+  const std::string fast = " --starts 0 --no-overlay --no-side-view --no-gltf --no-debug-image --quiet --out " + dir + "/o";
+  ASSERT_EQ(RunBodyfit("fit --image-size 640x480 --keypoints " + dir + "/s.json" + fast).exit_code, 0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/o/s_1.json"));
+  std::ofstream(dir + "/s.json") << ManyPeople(1, /*zero=*/false);
+  ASSERT_EQ(RunBodyfit("fit --image-size 640x480 --keypoints " + dir + "/s.json" + fast).exit_code, 0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/o/s_0.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/o/s_1.json"));
   std::filesystem::remove_all(dir);
 }
 
