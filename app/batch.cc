@@ -48,7 +48,8 @@ std::string ItemRecordPath(const std::string& out_dir, const std::string& stem) 
 nlohmann::json ReportToJson(const ItemReport& r) {
   nlohmann::json j = {{"image", r.image},   {"keypoints", r.keypoints},         {"stem", r.stem},
                       {"status", r.status}, {"people", r.people},               {"fitted", r.fitted},
-                      {"mean_error_px", r.mean_error_px}, {"seconds", r.seconds}, {"error", r.error},
+                      {"mean_error_px", r.fitted > 0 ? nlohmann::json(r.mean_error_px) : nlohmann::json()},
+                      {"seconds", r.seconds}, {"error", r.error},
                       {"messages", r.messages}};
   if (!r.previous_status.empty()) j["previous_status"] = r.previous_status;
   return j;
@@ -110,7 +111,7 @@ ItemReport ReportFromJson(const nlohmann::json& j) {
   r.stem = j.value("stem", "");
   r.people = j.value("people", 0);
   r.fitted = j.value("fitted", 0);
-  r.mean_error_px = j.value("mean_error_px", 0.0);
+  if (j.contains("mean_error_px") && j["mean_error_px"].is_number()) r.mean_error_px = j["mean_error_px"].get<double>();
   r.seconds = j.value("seconds", 0.0);
   r.error = j.value("error", "");
   r.status = "done before";
@@ -135,9 +136,10 @@ class Progress {
                    std::string(width - filled, '.').c_str(), done_, total_, rate, eta);
       if (done_ == total_) std::fprintf(stderr, "\n");
     } else {
-      std::fprintf(stderr, "bodyfit: %zu/%zu %s: %s, %d/%d people, %.2f px, %.0f ms (%.1f img/s, ETA %.0f s)\n", done_,
-                   total_, r.stem.c_str(), r.status.c_str(), r.fitted, r.people, r.mean_error_px, 1e3 * r.seconds, rate,
-                   eta);
+      char error_px[32] = "-";  // no number where nobody was fitted
+      if (r.fitted > 0) std::snprintf(error_px, sizeof(error_px), "%.2f", r.mean_error_px);
+      std::fprintf(stderr, "bodyfit: %zu/%zu %s: %s, %d/%d people, %s px, %.0f ms (%.1f img/s, ETA %.0f s)\n", done_,
+                   total_, r.stem.c_str(), r.status.c_str(), r.fitted, r.people, error_px, 1e3 * r.seconds, rate, eta);
     }
     std::fflush(stderr);
   }

@@ -52,6 +52,7 @@ TEST(BatchCliTest, BadItemsDoNotStopTheBatchAndTheSummarySaysWhy) {
   EXPECT_EQ(s["ok"], 3);
   EXPECT_EQ(s["failed"], 2);
   for (const auto& item : s["items"]) {
+    EXPECT_EQ(item["mean_error_px"].is_null(), item["status"] != "ok") << item["stem"];
     if (item["stem"] == "d") {
       EXPECT_THAT(item["error"].get<std::string>(), HasSubstr("d_keypoints.json"));
     }
@@ -211,6 +212,7 @@ TEST(BatchCliTest, ResumeRemembersNothingFittedAndNoTemporariesRemain) {
   const nlohmann::json s = Read(dir + "/out/summary.json");
   EXPECT_EQ(s["done_before"], 1);
   EXPECT_EQ(s["items"][0]["previous_status"], "nothing fitted");
+  EXPECT_TRUE(s["items"][0]["mean_error_px"].is_null());  // no number that looks like a result
   for (const auto& e : fs::directory_iterator(dir + "/out")) {
     const std::string name = e.path().filename().string();
     EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
