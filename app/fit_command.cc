@@ -98,7 +98,8 @@ void RegisterFitCommand(CLI::App* app, CommandRunner* runner) {
       ->check(IntAtLeast(0))
       ->capture_default_str();
   cmd->add_option("--item-timeout", o->item_timeout_s,
-                  "Batch and single: seconds after which an item's remaining people are skipped (0: none)")
+                  "Seconds per item (image): caps each person's solver time at what is left and skips the people "
+                  "not yet started (0: none)")
       ->check(FiniteIn(0, 1e9))
       ->capture_default_str();
   cmd->add_option("--shard", o->shard, "Batch: process the items with index %% N == I (I/N, e.g. 0/4)");

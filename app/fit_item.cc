@@ -268,9 +268,10 @@ ItemReport FitItemInto(const FitContext& ctx, const std::string& image_path, con
   for (size_t n = 0; n < chosen.size(); ++n) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (o.item_timeout_s > 0 && elapsed > o.item_timeout_s) {
-      report.messages.push_back(keypoints_path + ": --item-timeout " + std::to_string(o.item_timeout_s) +
-                                " s reached after " + std::to_string(n) + " people; " +
-                                std::to_string(chosen.size() - n) + " skipped");
+      std::ostringstream message;
+      message << keypoints_path << ": --item-timeout " << o.item_timeout_s << " s reached after " << n << " of "
+              << chosen.size() << " people; " << chosen.size() - n << " skipped";
+      report.messages.push_back(message.str());
       for (size_t m = n; m < chosen.size(); ++m) inputs[m].keypoints = file.people[chosen[m]].keypoints.points;
       for (size_t m = n; m < chosen.size(); ++m) inputs[m].camera = camera;
       break;
@@ -283,7 +284,14 @@ ItemReport FitItemInto(const FitContext& ctx, const std::string& image_path, con
       input.init = &init->params;
       input.init_has_translation = init->has_translation;
     }
-    results[n] = FitBody(model, input, ctx.options);
+    if (o.item_timeout_s > 0) {
+      // The person's solver time ends with the item's (FitOptions::max_seconds bounds a fit).
+      FitOptions bounded = ctx.options;
+      bounded.max_seconds = std::min(bounded.max_seconds, std::max(0.01, o.item_timeout_s - elapsed));
+      results[n] = FitBody(model, input, bounded);
+    } else {
+      results[n] = FitBody(model, input, ctx.options);
+    }
     const FitResult& r = results[n];
     if (!r.ok) {
       report.messages.push_back(keypoints_path + ": person " + std::to_string(chosen[n]) + " skipped: " + r.message);

@@ -26,8 +26,9 @@ struct FitCommandOptions {
   std::string shard;  // "I/N"
   bool overwrite = false;
   // Per item: once this many seconds have passed, the people not yet started are skipped (with a
-  // message); a person's fit in progress is not interrupted (the solver's iteration limits bound
-  // it). 0: no limit.
+  // message), and each person's solver time is capped at what is left (FitOptions::max_seconds),
+  // so an item ends within about this time plus its pictures. 0: no limit beyond max_seconds
+  // (5 s) per person and --max-people people.
   double item_timeout_s = 0.0;
 
   std::string out_dir;

@@ -336,6 +336,13 @@ TEST(FitCliTest, PeopleBeyondMaxPeopleAreSkippedWithAWarning) {
   EXPECT_THAT(two.err, HasSubstr("two.json: 3 people, fitting the first 2 (--max-people); 1 skipped"));
   EXPECT_THAT(two.out, HasSubstr("fitted 2 of 2 people"));
   EXPECT_EQ(CountFiles(dir + "/out2"), 2);
+  // --item-timeout: far below one person's fit, so at least the later people are skipped.
+  const auto timed = RunBodyfit("fit --image " + kImage + " --keypoints " + dir + "/two.json --out " + dir +
+                                "/out3 --item-timeout 0.001 --starts 0 --no-overlay --no-side-view --no-gltf "
+                                "--no-debug-image");
+  EXPECT_THAT(timed.err, HasSubstr("two.json: --item-timeout 0.001 s reached after "));
+  EXPECT_THAT(timed.err, HasSubstr(" of 3 people; "));
+  EXPECT_THAT(timed.out, ::testing::AnyOf(HasSubstr("fitted 0 of 3"), HasSubstr("fitted 1 of 3")));
   std::filesystem::remove_all(dir);
 }
 
