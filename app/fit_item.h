@@ -41,9 +41,10 @@ struct FitCommandOptions {
   // Pixel budget for a photo (--max-megapixels), checked on the file header before decoding,
   // and for --image-size.
   double max_megapixels = 100.0;
-  // Largest keypoint file read (--max-keypoint-mb): the JSON is parsed in memory, about 8 bytes
-  // of RAM per byte of file.
-  double max_keypoint_mb = 64.0;
+  // Largest keypoint file read (--max-keypoint-mb, MiB): the JSON is parsed in memory, about 8
+  // bytes of RAM per byte of file (64 MiB: 563 MB), so 32 keeps a run under 500 MB; COCO val2017's
+  // person_keypoints file (10 MB) fits, train2017's (238 MB) needs the limit raised.
+  double max_keypoint_mb = 32.0;
   double min_confidence = 0.1;
   double focal = 0.0;
   double fov_deg = 0.0;

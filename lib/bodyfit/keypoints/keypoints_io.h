@@ -32,7 +32,7 @@ struct ReadKeypointsOptions {
   int image_height = 0;
   // ReadKeypoints refuses files larger than this many bytes before reading them (0: no limit).
   // The JSON is parsed in memory (about 8 bytes of RAM per byte of a number-heavy file), so this
-  // bounds the memory a huge file can take; bodyfit fit sets 64 MB (--max-keypoint-mb).
+  // bounds the memory a huge file can take; bodyfit fit sets 32 MiB (--max-keypoint-mb).
   uint64_t max_file_bytes = 0;
 
   // Throws Error naming the option: negative sizes, only one of width/height set,
