@@ -84,21 +84,43 @@ void WritePersonMeshes(const FitCommandOptions& o, const BodyModel& model, const
               model.faces);
 }
 
-// Files of an earlier run of item `stem` in `dir` (the names FitItem writes) that are not in
-// `keep`: removed after a complete new set is in place, so a rerun on a file with fewer people
-// leaves no stale <stem>_<N>.json.
+// Files of an earlier run of item `stem` in `dir` that this run did not write (not in `keep`):
+// removed after a complete new set is in place, so a rerun on a file with fewer people leaves no
+// stale <stem>_<N>.json. A person's files go only if <stem>_<N>.json is a bodyfit parameter file
+// ("schema": "bodyfit-fit"), so an input that merely has such a name (another item's keypoints
+// x_1.json beside x.json) is never touched; the pictures <stem>_{overlay,side,keypoints}.png are
+// bodyfit's names.
 void RemoveStaleItemFiles(const std::string& dir, const std::string& stem, const std::vector<std::string>& keep) {
   namespace fs = std::filesystem;
+  const auto kept = [&](const std::string& path) { return std::find(keep.begin(), keep.end(), path) != keep.end(); };
   std::error_code ec;
+  std::vector<std::string> remove;
+  static const std::regex kParams(R"(([0-9]+)\.json)");
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string name = e.path().filename().string();
     if (name.size() <= stem.size() + 1 || name.compare(0, stem.size() + 1, stem + "_") != 0) continue;
     const std::string rest = name.substr(stem.size() + 1);
-    static const std::regex kItemFile(R"(([0-9]+\.(json|glb|obj|ply))|overlay\.png|side\.png|keypoints\.png)");
-    if (!std::regex_match(rest, kItemFile)) continue;
     const std::string path = dir + "/" + name;
-    if (std::find(keep.begin(), keep.end(), path) == keep.end()) fs::remove(e.path(), ec);
+    if (kept(path)) continue;
+    if (rest == "overlay.png" || rest == "side.png" || rest == "keypoints.png") {
+      remove.push_back(path);
+      continue;
+    }
+    std::smatch m;
+    if (!std::regex_match(rest, m, kParams)) continue;
+    try {
+      const nlohmann::json j = nlohmann::json::parse(ReadFileToString(path, 16 << 20));
+      if (!j.is_object() || j.value("schema", "") != "bodyfit-fit") continue;
+    } catch (const std::exception&) {
+      continue;
+    }
+    remove.push_back(path);
+    for (const char* ext : {".glb", ".obj", ".ply"}) {
+      const std::string mesh = dir + "/" + stem + "_" + m[1].str() + ext;
+      if (!kept(mesh)) remove.push_back(mesh);
+    }
   }
+  for (const std::string& path : remove) fs::remove(path, ec);
 }
 
 }  // namespace

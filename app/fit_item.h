@@ -117,8 +117,8 @@ std::string ItemStem(const std::string& image_path, const std::string& keypoints
 // reason. The item's files (parameter JSONs, meshes, pictures) are written under staging names
 // and renamed into place together at the end, the parameter JSONs last (core/file.h OutputSet):
 // a failure leaves none of them. Unless --person is given, files of an earlier run with the same
-// stem that this run did not write (<stem>_<N>.{json,glb,obj,ply} of people no longer in the
-// file, <stem>_{overlay,side,keypoints}.png) are removed after the rename.
+// stem that this run did not write (<stem>_<N>.json, if it is a bodyfit parameter file, with its
+// .glb/.obj/.ply; <stem>_{overlay,side,keypoints}.png) are removed after the rename.
 ItemReport FitItem(const FitContext& ctx, const std::string& image_path, const std::string& keypoints_path);
 
 }  // namespace bodyfit

@@ -363,14 +363,21 @@ TEST(FitCliTest, AFailedWriteLeavesNoFilesAndARerunNoStaleOnes) {
   for (const auto& e : std::filesystem::directory_iterator(dir + "/out")) entries += 1 + 0 * e.is_regular_file();
   EXPECT_EQ(entries, 0);  // not even the hidden staging files
 
-  std::ofstream(dir + "/s.json") << ManyPeople(2, /*zero=*/false);
-  const std::string fast = " --starts 0 --no-overlay --no-side-view --no-gltf --no-debug-image --quiet --out " + dir + "/o";
-  ASSERT_EQ(RunBodyfit("fit --image-size 640x480 --keypoints " + dir + "/s.json" + fast).exit_code, 0);
+  std::filesystem::create_directories(dir + "/o");
+  std::ofstream(dir + "/o/s.json") << ManyPeople(2, /*zero=*/false);
+  const std::string fast = " --starts 0 --no-overlay --no-side-view --no-debug-image --quiet --out " + dir + "/o";
+  ASSERT_EQ(RunBodyfit("fit --image-size 640x480 --keypoints " + dir + "/o/s.json" + fast).exit_code, 0);
   EXPECT_TRUE(std::filesystem::exists(dir + "/o/s_1.json"));
-  std::ofstream(dir + "/s.json") << ManyPeople(1, /*zero=*/false);
-  ASSERT_EQ(RunBodyfit("fit --image-size 640x480 --keypoints " + dir + "/s.json" + fast).exit_code, 0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/o/s_1.glb"));
+  // Beside it, another item's input that has a person-file name (stem "s_2"): not bodyfit's.
+  std::ofstream(dir + "/o/s_2.json") << ManyPeople(1, /*zero=*/false);
+  std::ofstream(dir + "/o/s.json") << ManyPeople(1, /*zero=*/false);
+  ASSERT_EQ(RunBodyfit("fit --image-size 640x480 --keypoints " + dir + "/o/s.json" + fast).exit_code, 0);
   EXPECT_TRUE(std::filesystem::exists(dir + "/o/s_0.json"));
-  EXPECT_FALSE(std::filesystem::exists(dir + "/o/s_1.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/o/s_0.glb"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/o/s_1.json"));  // the stale person and its mesh
+  EXPECT_FALSE(std::filesystem::exists(dir + "/o/s_1.glb"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/o/s_2.json"));  // kept: a keypoint file
   std::filesystem::remove_all(dir);
 }
 
