@@ -221,5 +221,31 @@ TEST(BatchCliTest, ResumeRemembersNothingFittedAndNoTemporariesRemain) {
   fs::remove_all(dir);
 }
 
+// An item whose optimiser failed for everyone (--init behind the camera) was "ok" with a
+// parameter file of nulls: it is a failed item with the reason, writes nothing, has no marker
+// (a rerun retries it) and makes the batch exit 1.
+TEST(BatchCliTest, AFailedOptimiserIsAFailedItem) {
+  const std::string dir = MakeTempDir("bodyfit_batch");
+  fs::copy_file(kKeypoints, dir + "/p_keypoints.json");
+  std::ofstream(dir + "/list.txt") << "- p_keypoints.json\n";
+  std::string body_pose = "[0";
+  for (int i = 1; i < 69; ++i) body_pose += ",0";
+  std::ofstream(dir + "/behind.json") << R"({"global_orient": [3.14159, 0, 0], "body_pose": )" + body_pose +
+                                             R"(], "betas": [0], "transl": [0, 0, -4]})";
+  const auto r = RunBodyfit("fit --list " + dir + "/list.txt --image-size 640x425 --init " + dir +
+                            "/behind.json --flip never --starts 0 --out " + dir + "/out" + kFast);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  const nlohmann::json s = Read(dir + "/out/summary.json");
+  EXPECT_EQ(s["failed"], 1);
+  EXPECT_EQ(s["ok"], 0);
+  EXPECT_THAT(s["items"][0]["error"].get<std::string>(), HasSubstr("person 0: the optimiser failed ("));
+  EXPECT_TRUE(s["items"][0]["mean_error_px"].is_null());
+  for (const auto& e : fs::directory_iterator(dir + "/out")) {
+    const std::string name = e.path().filename().string();
+    EXPECT_TRUE(name == "summary.json" || name == ".bodyfit.lock") << name;  // no p_0.json, no p_item.json
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace bodyfit
