@@ -56,7 +56,7 @@ nlohmann::json ReportToJson(const ItemReport& r) {
 }
 
 // An exclusive lock on DIR/.bodyfit.lock (flock) for an unsharded batch, or a shared lock on it
-// plus an exclusive one on DIR/.bodyfit.shard-I-of-N.lock for shard I/N: a second process on the
+// plus an exclusive one on DIR/.bodyfit.shard-I-N.lock for shard I/N: a second process on the
 // same --out (or the same shard) is refused at once, while different shards of one job share the
 // folder. Released when the process ends (also when killed).
 class OutLock {
