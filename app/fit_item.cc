@@ -276,6 +276,7 @@ ItemReport FitItemInto(const FitContext& ctx, const std::string& image_path, con
     return report;
   };
   if (chosen.empty()) {
+    if (o.person < 0) RemoveStaleItemFiles(o.out_dir, report.stem, {});  // an earlier run's people are gone
     report.error = keypoints_path + ": nobody in the file";
     return finish("nothing fitted");
   }
