@@ -142,6 +142,11 @@ void RegisterFitCommand(CLI::App* app, CommandRunner* runner) {
                   "rest pose only")
       ->check(CLI::Range(0, 64))
       ->capture_default_str();
+  cmd->add_option("--hypotheses", o->hypotheses,
+                  "Limb-depth hypotheses: each limb mirrored in depth (same 2D points) and the torso lean "
+                  "tried before the last stage, best kept (README \"Fitting\"); off: about 2x faster")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
   cmd->add_option("--flip", o->flip, "Front/back test")->check(CLI::IsMember({"auto", "always", "never"}))->capture_default_str();
   cmd->add_option("--prior", o->prior,
                   "Pose prior: auto (gmm, else posendf, else l2: the best shipped), posendf (non-commercial "

@@ -182,6 +182,7 @@ FitContext MakeFitContext(const FitCommandOptions& o) {
   ctx.options.min_confidence = o.min_confidence;
   ctx.options.init_weight = o.init_weight;
   ctx.options.prior_starts = o.starts;
+  ctx.options.hypotheses.enabled = o.hypotheses == "on";
   ctx.options.flip = o.flip == "always" ? FlipMode::kAlways : o.flip == "never" ? FlipMode::kNever : FlipMode::kAuto;
   NamedPriorOptions prior_options;
   prior_options.file = o.prior_file;

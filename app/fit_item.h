@@ -55,6 +55,7 @@ struct FitCommandOptions {
   std::string init_key;
   double init_weight = 10.0;
   std::string flip = "auto";
+  std::string hypotheses = "on";  // on | off: FitOptions::hypotheses.enabled
   int starts = FitOptions().prior_starts;  // extra starts from the prior's typical poses
   std::string prior = "auto";  // auto | posendf | posendf-open | gmm | l2 | none
   std::string prior_file;      // Pose-NDF weights (.bpn); default DefaultPoseNdfPath()
