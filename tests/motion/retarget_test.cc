@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Retargeting round trip: a synthetic source skeleton whose joint frames are rotated by arbitrary
 // constants against the target's (so its rest pose is no T-pose), driven by known SMPL poses, is
-// calibrated and retargeted back to the same poses within 0.1 deg; for three joint-map schemes
-// (all joints mapped; spine2 interpolated; DeepMimic's split chest and neck).
+// calibrated and retargeted back to the same poses within 0.1 deg; for five joint-map schemes
+// (all joints mapped: CMU amc2bvh, ACCAD; spine2 interpolated: Bandai, Daz (no toes either);
+// DeepMimic's split chest and neck).
 #include "bodyfit/motion/retarget.h"
 
 #include <gtest/gtest.h>
@@ -170,7 +171,7 @@ TEST_P(RetargetRoundTrip, RecoversKnownPosesWithinATenthOfADegree) {
   EXPECT_LT(checks.elbow_off_axis_deg.max, 0.01);  // this target's arms are straight along x
 }
 
-INSTANTIATE_TEST_SUITE_P(Schemes, RetargetRoundTrip, ::testing::Values("cmu-amc2bvh", "bandai", "deepmimic"),
+INSTANTIATE_TEST_SUITE_P(Schemes, RetargetRoundTrip, ::testing::Values("cmu-amc2bvh", "bandai", "deepmimic", "cmu-daz", "accad"),
                          [](const auto& info) {
                            std::string name = info.param;
                            for (char& c : name)

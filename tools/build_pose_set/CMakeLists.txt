@@ -3,25 +3,29 @@
 #
 #   cmake --build build --target pose_sets
 #
-# unpacks the three archives into <build>/data/mocap (once; never into the repository), builds the
+# unpacks the four archives into <build>/data/mocap (once; never into the repository), builds the
 # tool and writes <build>/pose_sets/{pose_set_all.bps, pose_set_open.bps, REPORT.md,
 # calibration.txt, pose_grid.png, pose_samples.png}. Copy pose_grid.png to assets/docs/ by hand.
+# The sources (where the clips are, how each is read, takes, licences) as a library of their own,
+# so that tests/motion can test them on files it writes.
+add_library(build_pose_set_sources STATIC sources.cc)
+target_include_directories(build_pose_set_sources PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(build_pose_set_sources PUBLIC bodyfit_motion)
 add_executable(build_pose_set
   main.cc
   build_pose_sets.cc
   coverage.cc
   pose_grid.cc
-  report.cc
-  sources.cc)
+  report.cc)
 target_include_directories(build_pose_set PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(build_pose_set PRIVATE
-  bodyfit_motion bodyfit_model CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+  build_pose_set_sources bodyfit_motion bodyfit_model CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 
 set(BODYFIT_MOCAP_ARCHIVE_DIR "${BODYFIT_SHARED_DATA_DIR}/mocap")
 set(BODYFIT_MOCAP_DIR "${CMAKE_BINARY_DIR}/data/mocap")
 set(BODYFIT_POSE_SET_DIR "${CMAKE_BINARY_DIR}/pose_sets")
 set(_unpacked "")
-foreach(archive bandai_namco cmu_samples extra_poses)
+foreach(archive bandai_namco cmu_samples extra_poses sitting_crouching)
   if(NOT EXISTS "${BODYFIT_MOCAP_ARCHIVE_DIR}/${archive}.tar.xz")
     # Without ../shared/data (a user's clone): the target explains instead of failing obscurely.
     add_custom_target(pose_sets
@@ -32,14 +36,21 @@ foreach(archive bandai_namco cmu_samples extra_poses)
   endif()
 endforeach()
 file(MAKE_DIRECTORY "${BODYFIT_MOCAP_DIR}")
-foreach(archive bandai_namco cmu_samples extra_poses)
+# The first three archives hold one top folder named like the archive; sitting_crouching.tar.xz
+# holds its folders at the top, so it is unpacked into a folder of its own.
+file(MAKE_DIRECTORY "${BODYFIT_MOCAP_DIR}/sitting_crouching")
+foreach(archive bandai_namco cmu_samples extra_poses sitting_crouching)
   set(_stamp "${BODYFIT_MOCAP_DIR}/.${archive}.unpacked")
+  set(_into "${BODYFIT_MOCAP_DIR}")
+  if(archive STREQUAL "sitting_crouching")
+    set(_into "${BODYFIT_MOCAP_DIR}/sitting_crouching")
+  endif()
   add_custom_command(
     OUTPUT "${_stamp}"
     COMMAND ${CMAKE_COMMAND} -E tar xf "${BODYFIT_MOCAP_ARCHIVE_DIR}/${archive}.tar.xz"
     COMMAND ${CMAKE_COMMAND} -E touch "${_stamp}"
     DEPENDS "${BODYFIT_MOCAP_ARCHIVE_DIR}/${archive}.tar.xz"
-    WORKING_DIRECTORY "${BODYFIT_MOCAP_DIR}"
+    WORKING_DIRECTORY "${_into}"
     COMMENT "Unpacking ${archive}.tar.xz into ${BODYFIT_MOCAP_DIR}"
     VERBATIM)
   list(APPEND _unpacked "${_stamp}")

@@ -43,11 +43,13 @@ std::uint64_t Fnv1a(const std::string& s) {
   return h;
 }
 
-// Same names and offsets (to 0.1 mm) = same skeleton.
+// Same names and offsets (to 0.1 mm) = same skeleton. A root's offset is where the clip starts in
+// the world, not a bone (ACCAD writes a different one in every file), so it is left out.
 std::string SkeletonKey(const std::string& scheme, const MotionSkeleton& s) {
   std::ostringstream text;
   for (int j = 0; j < s.num_joints(); ++j) {
     text << s.names[j] << ':' << s.parents[j];
+    if (s.parents[j] < 0) continue;
     for (int c = 0; c < 3; ++c) text << ',' << std::lround(s.offsets[j][c] * 1e4);
     text << ';';
   }
@@ -167,6 +169,19 @@ std::vector<GridPick> MakeGridPicks() {
                    });
   picks.emplace_back("cartwheel", 3, "49_06", [](const PoseFeatures& f, double) { return f.torso_from_up_deg; });
   picks.emplace_back("backflip", 5, "backflip", [](const PoseFeatures& f, double) { return f.torso_from_up_deg; });
+  // sitting_crouching: a stool sit (upright torso, both hips and knees near 90 deg), the deepest
+  // crouch and the flattest lying frame.
+  picks.emplace_back("sitting on a stool", 6, "14_2", [reject](const PoseFeatures& f, double) {
+                     return f.torso_from_up_deg < 30 ? -std::abs(f.hip_flexion_deg[0] - 90) - std::abs(f.hip_flexion_deg[1] - 90) -
+                                                           std::abs(f.knee_flexion_deg[0] - 90) - std::abs(f.knee_flexion_deg[1] - 90)
+                                                     : reject;
+                   });
+  picks.emplace_back("deep crouch", 7, "A07", [reject](const PoseFeatures& f, double) {
+                     return f.torso_from_up_deg < 60 ? std::min(f.knee_flexion_deg[0], f.knee_flexion_deg[1]) : reject;
+                   });
+  picks.emplace_back("lying (ACCAD)", 7, "A09", [reject](const PoseFeatures& f, double) {
+                     return f.torso_from_up_deg > 60 && f.torso_from_up_deg < 120 ? -f.height_extent_m : reject;
+                   });
   return picks;
 }
 
@@ -183,9 +198,16 @@ struct ClipState {
 };
 
 // Splits by take: per source, takes in hash order fill train, then validation, then test by
-// their share of the source's frames. A take seen in an earlier source keeps its split.
+// their share of the source's frames. A take seen in an earlier source keeps its split; a take
+// with a fixed split (ClipSpec::fixed_split, ACCAD) gets that one.
 void AssignSplits(const BuildOptions& options, std::vector<ClipState>* clips) {
   std::map<std::string, Split> take_split;
+  for (const ClipState& c : *clips) {
+    if (!c.ok || c.spec.fixed_split < 0) continue;
+    const Split fixed = static_cast<Split>(c.spec.fixed_split);
+    const auto [it, inserted] = take_split.emplace(c.spec.take, fixed);
+    BODYFIT_CHECK(it->second == fixed) << "take " << c.spec.take << " has two fixed splits";
+  }
   for (int s = 0; s < static_cast<int>(Sources().size()); ++s) {
     std::map<std::string, long> take_frames;
     long total = 0;
@@ -493,9 +515,11 @@ void RunBuildPoseSets(const BuildOptions& options) {
                          {"validation_fraction", options.validation_fraction},
                          {"test_fraction", options.test_fraction},
                          {"split_rule", "by take (Bandai: dataset+content+style; HDM05: actor+class; CMU: subject; "
-                                        "DeepMimic demo: clip); per source, takes in FNV-1a order of "
-                                        "'bodyfit-pose-split-v1:<take>' fill train, validation, test by frame share; "
-                                        "a take shared by two sources keeps one split"},
+                                        "DeepMimic demo: clip; ACCAD: clips that continue one another); per source, "
+                                        "takes in FNV-1a order of 'bodyfit-pose-split-v1:<take>' fill train, "
+                                        "validation, test by frame share; a take shared by two sources keeps one "
+                                        "split; ACCAD's takes have fixed splits (test: crouch-lie, validation: "
+                                        "run-crouch)"},
                          {"frame", "index of the frame in the source file (0-based, including any dropped rest-pose "
                                    "frame 0)"}};
   const auto write_set = [&](const std::string& path, bool open_only) {
@@ -524,7 +548,8 @@ void RunBuildPoseSets(const BuildOptions& options) {
       ++per_split[static_cast<int>(r.split)];
     }
     nlohmann::json meta = metadata;
-    meta["set"] = open_only ? "open: sources without a non-commercial licence (CMU, HDM05 CC BY-SA, DeepMimic MIT)"
+    meta["set"] = open_only ? "open: sources without a non-commercial licence (CMU, HDM05 CC BY-SA, DeepMimic MIT, "
+                              "ACCAD CC BY)"
                             : "all sources (includes Bandai Namco, CC BY-NC 4.0: non-commercial use only)";
     meta["poses_per_split"] = {{"train", per_split[0]}, {"validation", per_split[1]}, {"test", per_split[2]}};
     set.metadata_json = meta.dump();

@@ -48,6 +48,25 @@ std::string Stem(const std::string& path) { return fs::path(path).stem().string(
 
 }  // namespace
 
+bool AccadTake(const std::string& stem, std::string* take, int* split) {
+  // Female1_<code>_<name>: A07-A10 crouch -> crouch to lie -> lie -> lie to crouch (one sequence),
+  // A11/A12 crawls, B24/B25 walk to and from a crouch, C26/C27 run to and from a crouch, D4 floor
+  // work. Test: the crouch-lie sequence (deep crouch, lying: 716 of 3,148 frames); validation: the
+  // run-crouch pair (174); train: the rest (crawls, walk-crouch, floor work; 2,258).
+  static const std::map<std::string, std::pair<std::string, int>> table = {
+      {"A07", {"crouch-lie", 2}}, {"A08", {"crouch-lie", 2}}, {"A09", {"crouch-lie", 2}}, {"A10", {"crouch-lie", 2}},
+      {"A11", {"crawl", 0}},      {"A12", {"crawl", 0}},      {"B24", {"walk-crouch", 0}}, {"B25", {"walk-crouch", 0}},
+      {"C26", {"run-crouch", 1}}, {"C27", {"run-crouch", 1}}, {"D4", {"floor-work", 0}}};
+  const std::regex name_re(R"(Female1_([A-Z]\d+)_.+)");
+  std::smatch m;
+  if (!std::regex_match(stem, m, name_re)) return false;
+  const auto it = table.find(m[1].str());
+  if (it == table.end()) return false;
+  *take = "accad:Female1:" + it->second.first;
+  *split = it->second.second;
+  return true;
+}
+
 const std::vector<SourceSpec>& Sources() {
   static const std::vector<SourceSpec> sources = {
       {"bandai_namco", "Bandai Namco Research Motion Dataset 1 and 2 (BVH, 30 fps, 3 actors, standing motions)",
@@ -66,6 +85,14 @@ const std::vector<SourceSpec>& Sources() {
       {"deepmimic", "DeepMimic demo clips (xbpeng/DeepMimic): flips, cartwheel, crawl, get-ups, rolls, kicks",
        "MIT (xbpeng/DeepMimic, (c) 2018 Xue Bin Peng); capture origin not stated", false,
        "DeepMimic motion clips, (c) 2018 Xue Bin Peng, MIT licence"},
+      {"cmu_daz_sitting",
+       "CMU 01_08, 13_01, 13_30, 14_27-14_32 in cgspeed's Daz-friendly BVH (sitting_crouching): stool sitting and "
+       "standing up, squats, playground sitting and lowering to the ground",
+       kCmuLicense, false,
+       std::string(kCmuAttribution) + " BVH conversion by B. Hahne (cgspeed), which adds no restriction."},
+      {"accad", "ACCAD Open Motion Project, Female1 (sitting_crouching): crouches, crouch to lying, lying, crawling, "
+                "floor work", "CC BY 3.0", false,
+       "Motion capture data from the Open Motion Project by ACCAD/The Ohio State University, licensed under CC BY 3.0"},
   };
   return sources;
 }
@@ -201,6 +228,47 @@ std::vector<ClipSpec> DiscoverClips(const std::string& mocap_dir, std::vector<st
       }
     }
   }
+  const fs::path sitting = root / "sitting_crouching";
+  // 6 CMU, cgspeed Daz-friendly release (cm, 120 fps, frame 0 an added reference pose). Take = CMU
+  // subject, as for the other CMU sources, so subject 13 (already a test take) stays held out.
+  {
+    if (!missing(sitting)) {
+      for (const char* dir : {"cmu_daz_AtelierCircle_CMU-MoCap-01-09", "cmu_daz_AtelierCircle_CMU-MoCap-10-14"}) {
+        for (const std::string& f : FilesUnder(sitting / dir, {".bvh"})) {
+          ClipSpec c;
+          c.source = 6;
+          c.path = f;
+          c.name = Relative(f, sitting);
+          c.format = ClipFormat::kBvh;
+          c.metres_per_unit = 0.01;
+          c.first_frame_added = true;
+          const std::string stem = Stem(f);
+          c.take = "cmu:" + stem.substr(0, stem.find('_'));
+          clips.push_back(c);
+        }
+      }
+    }
+  }
+  // 7 ACCAD Female1 (cm, 30 fps). One performer and session, so takes group the clips that continue
+  // one another; their splits are fixed (AccadTake) so that the test split gets crouching and lying.
+  {
+    const fs::path base = sitting / "accad_female1_via_petrfrantal_Body";
+    if (fs::is_directory(sitting)) {
+      for (const std::string& f : FilesUnder(base, {".bvh"})) {
+        ClipSpec c;
+        c.source = 7;
+        c.path = f;
+        c.name = Relative(f, sitting);
+        c.format = ClipFormat::kBvh;
+        c.metres_per_unit = 0.01;
+        if (!AccadTake(Stem(f), &c.take, &c.fixed_split)) {
+          notes->push_back(c.name + ": not in the ACCAD take table (sources.cc AccadTake): skipped");
+          continue;
+        }
+        clips.push_back(c);
+      }
+    }
+  }
   if (fs::is_directory(extra / "NVIDIA-Omniverse_IsaacGymEnvs"))
     notes->push_back(
         "extra_poses/NVIDIA-Omniverse_IsaacGymEnvs: not read (amp_humanoid_cartwheel.npy is a pickled poselib object "
@@ -250,6 +318,11 @@ Motion LoadClipFrames(const ClipSpec& clip, int* dropped_frames) {
   switch (clip.format) {
     case ClipFormat::kBvh: {
       const BvhClip bvh = ReadBvh(clip.path);
+      if (clip.first_frame_added) {
+        BODYFIT_CHECK(bvh.num_frames > 1) << clip.path << ": first frame marked as added, but the clip has only one";
+        *dropped_frames = 1;
+        return BvhToMotion(bvh, clip.metres_per_unit, 1);
+      }
       // An added rest-pose frame 0: every joint the retarget reads has zero rotation.
       Motion motion = BvhToMotion(bvh, clip.metres_per_unit);
       const JointMap map = DetectJointMap(motion.skeleton, clip.path);

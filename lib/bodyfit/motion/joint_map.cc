@@ -31,7 +31,8 @@ JointMap Build(const std::string& scheme, const std::array<Row, 22>& rows) {
 }
 
 const std::vector<std::string>& Schemes() {
-  static const std::vector<std::string> schemes = {"bandai", "cmu-amc2bvh", "cmu-3dsmax", "cmu-daz", "asf", "deepmimic"};
+  static const std::vector<std::string> schemes = {"bandai", "cmu-amc2bvh", "cmu-3dsmax", "cmu-daz",
+                                                    "asf",    "deepmimic",   "accad"};
   return schemes;
 }
 
@@ -95,6 +96,15 @@ JointMap JointMapForScheme(const std::string& scheme) {
                            {"neck", ""},            {"left_shoulder", "left_elbow"}, {"right_shoulder", "right_elbow"},
                            {"left_elbow", "left_wrist"}, {"right_elbow", "right_wrist"}, {"", ""},
                            {"", ""}}});
+  if (scheme == "accad")
+    return Build(scheme, {{{"Hips", ""},                {"LeftUpLeg", "LeftLeg"},      {"RightUpLeg", "RightLeg"},
+                           {"ToSpine", ""},             {"LeftLeg", "LeftFoot"},       {"RightLeg", "RightFoot"},
+                           {"Spine", ""},               {"LeftFoot", "LeftToeBase"},   {"RightFoot", "RightToeBase"},
+                           {"Spine1", ""},              {"LeftToeBase", ""},           {"RightToeBase", ""},
+                           {"Neck", ""},                {"LeftShoulder", ""},          {"RightShoulder", ""},
+                           {"Head", ""},                {"LeftArm", "LeftForeArm"},    {"RightArm", "RightForeArm"},
+                           {"LeftForeArm", "LeftHand"}, {"RightForeArm", "RightHand"}, {"LeftHand", ""},
+                           {"RightHand", ""}}});
   BODYFIT_CHECK(false) << "unknown joint map scheme '" << scheme << "'";
   return JointMap();
 }

@@ -9,6 +9,15 @@
 //   cmu-daz       CMU BVH, Daz names (hip, lThigh, lShin)    abdomen / (slerp) / chest  neck / head
 //   asf           CMU and HDM05 ASF/AMC (lfemur, ltibia)     lowerback/upperback/thorax upperneck / head
 //   deepmimic     humanoid3d (chest, neck, left_hip)         (split of chest)           (split of neck)
+//   accad         ACCAD MotionBuilder BVH (Hips, ToSpine)    ToSpine / Spine / Spine1   Neck / Head
+//
+// cmu-daz also reads the cgspeed "Daz-friendly" CMU release of shared/data/mocap/sitting_crouching
+// (root hip, 42 joints; lButtock between hip and lThigh, fingers and eyes not mapped; no toes, so
+// the SMPL feet keep zero local rotation and the ankle follows the foot's end site). accad is the
+// 22-joint skeleton of ACCAD's Open Motion Project BVH (Female1: Hips -> ToSpine -> Spine ->
+// Spine1 -> {Neck -> Head, LeftShoulder -> LeftArm -> LeftForeArm -> LeftHand}, LeftUpLeg ->
+// LeftLeg -> LeftFoot -> LeftToeBase, same Right*; all ZXY, cm). Its names overlap cmu-amc2bvh's
+// but it has no LowerBack / Neck1 / LeftFingerBase, so detection cannot confuse the two.
 //
 // SMPL joints without a source are either interpolated (spine2 of Bandai and Daz, spine1/spine2 and
 // neck of DeepMimic: world rotations slerped between the mapped joints above and below, so the
