@@ -3,7 +3,9 @@
 //
 //   train_posendf train --poses build/pose_sets/pose_set_open.bps --out assets/prior/posendf_open.bpn
 //       --work build/train_open [--epochs 30] [--resume] ...
-//   train_posendf eval --prior F.bpn --poses SET.bps [--split test] [--json OUT]
+//   train_posendf eval --prior F.bpn --poses SET.bps [--split test] [--sources accad,...] [--json OUT]
+//   train_posendf gmm --poses SET.bps --out G.json [--max-poses 30000] [--iterations 60] ...
+//   train_posendf gmm-eval --prior G.json --poses SET.bps [--split test] [--sources accad,...]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -11,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <map>
 #include <numeric>
@@ -51,6 +54,47 @@ std::vector<float> SplitPoses(const PoseSet& set, Split split, int max_poses, ui
     CanonicalizePose(out.data() + n * kPoseValues);
   }
   return out;
+}
+
+// The set with only the poses of the named sources (comma-separated pose-set source names); the
+// whole set for "". Throws Error for a name the set does not have.
+PoseSet OnlySources(const PoseSet& set, const std::string& names) {
+  if (names.empty()) return set;
+  std::vector<bool> keep(set.sources.size(), false);
+  std::stringstream ss(names);
+  std::string name;
+  while (std::getline(ss, name, ',')) {
+    bool found = false;
+    for (size_t k = 0; k < set.sources.size(); ++k)
+      if (set.sources[k].name == name) keep[k] = found = true;
+    BODYFIT_CHECK(found) << "--sources: the pose set has no source '" << name << "'";
+  }
+  PoseSet out;
+  out.sources = set.sources;
+  out.clips = set.clips;
+  for (const PoseRecord& r : set.poses)
+    if (keep[r.source]) out.poses.push_back(r);
+  return out;
+}
+
+// What WORK/data.bin was made from: the options that shape it and an FNV-1a hash of every pose of
+// the set (split and quaternions). A cache whose key differs, or that has none (older runs), is
+// rebuilt: before, only the sample counts were compared, so a rebuilt pose set with new poses
+// (e.g. sitting_crouching added) silently reused the old set's noisy poses and targets.
+std::string DataCacheKey(const PoseSet& set, int samples, int val_samples, int manifold_max, int k, uint64_t seed) {
+  std::uint64_t h = 1469598103934665603ull;
+  const auto add = [&h](const void* p, size_t n) {
+    const unsigned char* b = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  for (const PoseRecord& r : set.poses) {
+    add(&r.split, sizeof(r.split));
+    add(r.quaternions_wxyz.data(), sizeof(r.quaternions_wxyz));
+  }
+  std::ostringstream key;
+  key << "poses " << set.poses.size() << " fnv " << std::hex << h << std::dec << " samples " << samples << " val_samples "
+      << val_samples << " manifold_max " << manifold_max << " k " << k << " seed " << seed << "\n";
+  return key.str();
 }
 
 std::vector<int> ParseInts(const std::string& s) {
@@ -134,8 +178,14 @@ int Train(int argc, char** argv) {
   std::vector<float> noisy, target, sigma, val_noisy, val_target, val_sigma, manifold;
   const std::string data_path = work + "/data.bin";
   NoiseOptions noise;
-  if (!ReadFloats(data_path, {&noisy, &target, &sigma, &val_noisy, &val_target, &val_sigma}) ||
+  const std::string key_path = work + "/data.key";
+  const std::string key = DataCacheKey(set, samples, val_samples, manifold_max, k, seed);
+  std::string cached_key;
+  if (std::ifstream in(key_path); in) cached_key.assign(std::istreambuf_iterator<char>(in), {});
+  if (cached_key != key || !ReadFloats(data_path, {&noisy, &target, &sigma, &val_noisy, &val_target, &val_sigma}) ||
       noisy.size() != size_t(samples) * kPoseValues || val_noisy.size() != size_t(val_samples) * kPoseValues) {
+    if (!cached_key.empty() && cached_key != key)
+      std::printf("train_posendf: %s was made from other poses or options: rebuilt\n", data_path.c_str());
     manifold = SplitPoses(set, Split::kTrain, manifold_max, seed + 2);
     const int nm = manifold.size() / kPoseValues;
     noisy = MakeNoisyPoses(manifold, samples, noise, seed + 3, &sigma);
@@ -146,6 +196,7 @@ int Train(int argc, char** argv) {
     std::printf("train_posendf: targets for %d + %d noisy poses against %d manifold poses, k = %d: %.1f s\n", samples,
                 val_samples, nm, k, Now() - t1);
     WriteFloats(data_path, {&noisy, &target, &sigma, &val_noisy, &val_target, &val_sigma});
+    std::ofstream(key_path) << key;
   }
   {
     std::map<float, std::pair<double, int>> per;
@@ -309,16 +360,21 @@ int Eval(int argc, char** argv) {
   app.add_option("--samples", samples, "Poses sampled (uniform random + projection) for the APD");
   app.add_option("--json", json_out);
   app.add_option("--seed", seed);
+  std::string sources;
+  app.add_option("--sources", sources, "Only the test poses of these sources (comma-separated names, e.g. accad)");
   app.parse(argc, argv);
   const PoseNdf net = ReadPoseNdf(prior_path);
-  const PoseSet set = LoadPoseSet(poses_path);
+  const PoseSet full_set = LoadPoseSet(poses_path);
+  const PoseSet set = OnlySources(full_set, sources);
   const Split split = split_name == "train" ? Split::kTrain : split_name == "validation" ? Split::kValidation : Split::kTest;
   const std::vector<float> clean = SplitPoses(set, split, max_poses, seed);
-  const std::vector<float> train = SplitPoses(set, Split::kTrain, 60000, 3);
+  const std::vector<float> train = SplitPoses(full_set, Split::kTrain, 60000, 3);
   const int n = clean.size() / kPoseValues;
+  BODYFIT_CHECK(n > 0) << poses_path << ": no " << split_name << " poses" << (sources.empty() ? "" : " of " + sources);
   nlohmann::json out;
   out["prior"] = prior_path;
-  out["poses"] = poses_path + " (" + split_name + ", " + std::to_string(n) + " poses)";
+  out["poses"] = poses_path + " (" + split_name + (sources.empty() ? "" : " of " + sources) + ", " +
+                 std::to_string(n) + " poses)";
   const std::vector<float> fc = NetForward(net, clean);
   auto stats = [](std::vector<float> v) {
     std::sort(v.begin(), v.end());
@@ -481,6 +537,30 @@ int Gmm(int argc, char** argv) {
   return 0;
 }
 
+// Mean log-likelihood (63-d, nats) of a GMM on a split, for comparing GMMs on the same poses.
+int GmmEval(int argc, char** argv) {
+  CLI::App app{"train_posendf gmm-eval"};
+  std::string prior_path, poses_path, split_name = "test", sources;
+  int max_poses = 20000;
+  uint64_t seed = 1;
+  app.add_option("--prior", prior_path)->required();
+  app.add_option("--poses", poses_path)->required();
+  app.add_option("--split", split_name)->check(CLI::IsMember({"train", "validation", "test"}));
+  app.add_option("--max-poses", max_poses, "Random subset (default 20000, as gmm's val/test numbers)");
+  app.add_option("--seed", seed);
+  app.add_option("--sources", sources, "Only the poses of these sources (comma-separated names)");
+  app.parse(argc, argv);
+  const PoseGmm g = ReadPoseGmm(prior_path);
+  const PoseSet set = OnlySources(LoadPoseSet(poses_path), sources);
+  const Split split = split_name == "train" ? Split::kTrain : split_name == "validation" ? Split::kValidation : Split::kTest;
+  const std::vector<double> x = AxisAngles(SplitPoses(set, split, max_poses, seed));
+  const int n = x.size() / kGmmDims;
+  BODYFIT_CHECK(n > 0) << poses_path << ": no " << split_name << " poses" << (sources.empty() ? "" : " of " + sources);
+  std::printf("gmm-eval %s on %s (%s%s, %d poses): mean log-likelihood %.3f\n", prior_path.c_str(), poses_path.c_str(),
+              split_name.c_str(), sources.empty() ? "" : (" of " + sources).c_str(), n, g.MeanLogLikelihood(n, x.data()));
+  return 0;
+}
+
 }  // namespace
 }  // namespace bodyfit::train
 
@@ -490,7 +570,8 @@ int main(int argc, char** argv) {
     if (cmd == "train") return bodyfit::train::Train(argc - 1, argv + 1);
     if (cmd == "eval") return bodyfit::train::Eval(argc - 1, argv + 1);
     if (cmd == "gmm") return bodyfit::train::Gmm(argc - 1, argv + 1);
-    std::fprintf(stderr, "usage: train_posendf train|eval|gmm ... (--help)\n");
+    if (cmd == "gmm-eval") return bodyfit::train::GmmEval(argc - 1, argv + 1);
+    std::fprintf(stderr, "usage: train_posendf train|eval|gmm|gmm-eval ... (--help)\n");
     return 2;
   } catch (const CLI::ParseError& e) {
     return e.get_exit_code();
