@@ -117,6 +117,34 @@ TEST(DepthHypothesesTest, TheLeanMirrorsTheNeckAboutTheSpineAndKeepsTheArmsOnThe
   EXPECT_GT((after.joints.row(12) - before.joints.row(12)).norm(), 0.1);
 }
 
+// With observed rays (FitOptions::hypotheses.snap_to_keypoints), a re-placed joint goes onto the
+// given ray, not its current one: from a pose with the shoulder and hip turned differently, the
+// mirrored arm and leg land on the truth's rays.
+TEST(DepthHypothesesTest, WithObservedRaysTheJointsLandOnThem) {
+  const BodyParams truth = KneeRaisedTowardsTheCamera();
+  const PosedBody gt = PoseBody(Model(), truth, false);
+  JointRays rays;
+  for (int j = 0; j < kNumJoints; ++j) rays[j] = gt.joints.row(j).transpose();
+  BodyParams off = truth;
+  off.joint_rotation(1)[0] += 0.15;   // left hip
+  off.joint_rotation(17)[2] += 0.2;   // right shoulder
+  for (int limb : {1, 2}) {
+    DepthHypothesis h;
+    h.limb_flips[limb] = 1;
+    double miss = -1.0;
+    const PosedBody after = PoseBody(Model(), ApplyDepthHypothesis(Model(), off, h, &miss, &rays), false);
+    const LimbJoints& l = kHypothesisLimbs[limb];
+    SCOPED_TRACE(h.Name());
+    EXPECT_LT((Pixel(after.joints.row(l.middle)) - Pixel(gt.joints.row(l.middle))).norm(), 1e-6);
+    if (miss == 0.0) {
+      EXPECT_LT((Pixel(after.joints.row(l.end)) - Pixel(gt.joints.row(l.end))).norm(), 1e-6);
+    }
+    // Without the rays the middle joint stays on its own (the perturbed pose's) ray.
+    const PosedBody plain = PoseBody(Model(), ApplyDepthHypothesis(Model(), off, h), false);
+    EXPECT_GT((Pixel(plain.joints.row(l.middle)) - Pixel(gt.joints.row(l.middle))).norm(), 1.0);
+  }
+}
+
 TEST(DepthHypothesesTest, SingleHypothesesAreDistinctAndTheIdentityComesFirst) {
   const std::vector<DepthHypothesis> all = SingleDepthHypotheses(true);
   ASSERT_EQ(all.size(), 14u);

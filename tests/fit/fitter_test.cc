@@ -6,6 +6,7 @@
 
 #include <random>
 
+#include "bodyfit/core/error.h"
 #include "bodyfit/fit/camera_init.h"
 #include "bodyfit/fit/synthetic.h"
 #include "bodyfit/geometry/rotation.h"
@@ -223,6 +224,18 @@ TEST(FitterTest, AFailedOptimiserIsAFailureNotAResult) {
   EXPECT_NE(r.message.find("optimiser failed"), std::string::npos) << r.message;
   ASSERT_FALSE(r.attempts.empty());
   EXPECT_TRUE(r.attempts[0].failed);
+}
+
+TEST(FitterTest, InvalidSelectionAndHypothesisOptionsAreRefused) {
+  const FitInput input = MakeInput(Truth("rest", 0, 4.0));
+  for (int k = 0; k < 4; ++k) {
+    FitOptions o;
+    if (k == 0) o.selection_prior_scale = -1;
+    if (k == 1) o.selection_noise_px = std::nan("");
+    if (k == 2) o.hypotheses.branch_starts = 0;
+    if (k == 3) o.unseen_ankle_weight = -2;
+    EXPECT_THROW(FitBody(Model(), input, o), Error) << k;
+  }
 }
 
 TEST(FitterTest, NanKeypointsAreReported) {
