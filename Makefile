@@ -40,7 +40,7 @@ test-asan: deps
 # its seed corpus fuzz/corpus/<name>/ (new inputs go to build-fuzz/corpus/, crashes to
 # build-fuzz/artifacts/). Not part of `make test`. Installs clang on first use (fuzz-deps).
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS ?= keypoints init_params bvh body_model pose_ndf smpl_npz gmm asf_amc deepmimic
+FUZZ_TARGETS ?= keypoints init_params bvh body_model pose_ndf smpl_npz gmm asf_amc deepmimic fit_item
 FUZZ_CXX ?= clang++-14
 FUZZ_CC ?= clang-14
 
