@@ -262,13 +262,29 @@ ItemReport FitItemInto(const FitContext& ctx, const std::string& image_path, con
         << keypoints_path << ": --person " << o.person << " but the file has " << file.people.size() << " people";
     chosen.push_back(o.person);
   } else {
-    for (int i = 0; i < static_cast<int>(file.people.size()); ++i) chosen.push_back(i);
-    if (o.max_people > 0 && static_cast<int>(chosen.size()) > o.max_people) {
-      report.messages.push_back(keypoints_path + ": " + std::to_string(chosen.size()) + " people, fitting the first " +
-                                std::to_string(o.max_people) + " (--max-people); " +
-                                std::to_string(chosen.size() - o.max_people) + " skipped");
-      chosen.resize(o.max_people);
+    // A person whose keypoints equal an earlier chosen one's exactly is the same detection
+    // written twice (a converter's or a hostile file's duplicate): fitted once, with a warning.
+    int duplicates = 0, over_cap = 0;
+    for (int i = 0; i < static_cast<int>(file.people.size()); ++i) {
+      if (o.max_people > 0 && static_cast<int>(chosen.size()) >= o.max_people) {
+        ++over_cap;
+        continue;
+      }
+      const bool duplicate = std::any_of(chosen.begin(), chosen.end(), [&](int k) {
+        return file.people[k].keypoints.points == file.people[i].keypoints.points;
+      });
+      if (duplicate)
+        ++duplicates;
+      else
+        chosen.push_back(i);
     }
+    if (duplicates > 0)
+      report.messages.push_back(keypoints_path + ": " + std::to_string(duplicates) +
+                                " people with the same keypoints as an earlier one skipped");
+    if (over_cap > 0)
+      report.messages.push_back(keypoints_path + ": " + std::to_string(file.people.size()) +
+                                " people, fitting the first " + std::to_string(o.max_people) + " (--max-people); " +
+                                std::to_string(over_cap) + " skipped");
   }
   report.people = static_cast<int>(chosen.size());
   const auto finish = [&](const std::string& status) {

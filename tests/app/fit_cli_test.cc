@@ -231,13 +231,21 @@ std::string Be32(uint32_t v) {
 }
 
 // The sample's one person `n` times, as an OpenPose file (confidences zeroed when `zero`).
-std::string ManyPeople(int n, bool zero) {
+// n people: the sample's person, each moved by a further 0.5 px to the right (distinct
+// detections), or all the same with `same` (a file that repeats one detection).
+std::string ManyPeople(int n, bool zero, bool same = false) {
   const nlohmann::json sample = nlohmann::json::parse(std::ifstream(kKeypoints));
   nlohmann::json person = sample["people"][0];
   if (zero)
     for (size_t k = 2; k < person["pose_keypoints_2d"].size(); k += 3) person["pose_keypoints_2d"][k] = 0.0;
   nlohmann::json people = nlohmann::json::array();
-  for (int i = 0; i < n; ++i) people.push_back(person);
+  for (int i = 0; i < n; ++i) {
+    nlohmann::json p = person;
+    if (!same)
+      for (size_t k = 0; k < p["pose_keypoints_2d"].size(); k += 3)
+        p["pose_keypoints_2d"][k] = p["pose_keypoints_2d"][k].get<double>() + 0.5 * i;
+    people.push_back(p);
+  }
   return nlohmann::json{{"version", 1.3}, {"people", people}}.dump();
 }
 
@@ -336,6 +344,14 @@ TEST(FitCliTest, PeopleBeyondMaxPeopleAreSkippedWithAWarning) {
   EXPECT_THAT(two.err, HasSubstr("two.json: 3 people, fitting the first 2 (--max-people); 1 skipped"));
   EXPECT_THAT(two.out, HasSubstr("fitted 2 of 2 people"));
   EXPECT_EQ(CountFiles(dir + "/out2"), 2);
+  // The same detection written many times (a converter's or a hostile file's repeats) is fitted
+  // once.
+  std::ofstream(dir + "/same.json") << ManyPeople(500, /*zero=*/false, /*same=*/true);
+  const auto same = RunBodyfit("fit --image " + kImage + " --keypoints " + dir + "/same.json --out " + dir +
+                               "/out4 --starts 0 --no-overlay --no-side-view --no-gltf --no-debug-image");
+  EXPECT_EQ(same.exit_code, 0) << same.err;
+  EXPECT_THAT(same.err, HasSubstr("same.json: 499 people with the same keypoints as an earlier one skipped"));
+  EXPECT_THAT(same.out, HasSubstr("fitted 1 of 1 people"));
   // --item-timeout: far below one person's fit, so at least the later people are skipped.
   const auto timed = RunBodyfit("fit --image " + kImage + " --keypoints " + dir + "/two.json --out " + dir +
                                 "/out3 --item-timeout 0.001 --starts 0 --no-overlay --no-side-view --no-gltf "
