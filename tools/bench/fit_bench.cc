@@ -28,6 +28,7 @@
 #include <numeric>
 #include <random>
 
+#include "bench_stats.h"
 #include "bodyfit/core/error.h"
 #include "bodyfit/fit/fitter.h"
 #include "bodyfit/fit/synthetic.h"
@@ -128,18 +129,6 @@ std::vector<float> LoadTrainManifold(const std::string& path) {
     manifold.insert(manifold.end(), q, q + train::kPoseValues);
   }
   return manifold;
-}
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
-}
-
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / v.size();
 }
 
 }  // namespace

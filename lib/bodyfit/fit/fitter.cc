@@ -269,9 +269,8 @@ Attempt RunAttempt(StageRunner* runner, const std::vector<FitStage>& stages, con
 }
 
 // Largest distance (m) between corresponding joints of two bodies.
-double JointDistance(const BodyModel& model, const BodyParams& a, const BodyParams& b) {
-  const PosedBody pa = PoseBody(model, a, false), pb = PoseBody(model, b, false);
-  return (pa.joints - pb.joints).rowwise().norm().maxCoeff();
+double JointDistance(const BodyModel& model, const BodyParams& a, const RowMatrixX3d& b_joints) {
+  return (PoseBody(model, a, false).joints - b_joints).rowwise().norm().maxCoeff();
 }
 
 // One start with limb-depth hypotheses (FitOptions::hypotheses): the stages up to the branch point
@@ -298,26 +297,34 @@ std::vector<Attempt> RunWithHypotheses(const BodyModel& model, StageRunner* runn
     double final_energy = std::nan("");
   };
   std::vector<Candidate> screened;
-  auto screen = [&](const DepthHypothesis& h, const BodyParams& params) {
+  // Each candidate's score (the next stage's energy where it starts), then a few iterations.
+  auto screen = [&](const DepthHypothesis& h, const BodyParams& params, double score) {
     Candidate c;
     c.hypothesis = h;
     c.attempt = prefix;
     c.attempt.params = params;
     if (!h.identity()) c.attempt.report.start = start_name + " / " + h.Name();
-    c.score = runner->Energies(next, {params})[0];
+    c.score = score;
     const StageReport r = runner->Run(short_stage, &c.attempt.params, max_seconds - SecondsSince(t0), nullptr);
     c.attempt.report.stages.push_back(r);
     if (!r.failed) c.screen_energy = r.final_energy;
     screened.push_back(std::move(c));
   };
+  const JointRays* observed = options.snap_to_keypoints ? &rays : nullptr;
   const std::vector<DepthHypothesis> singles = SingleDepthHypotheses(options.torso_lean);
-  screen(singles[0], prefix.params);
-  for (size_t i = 1; i < singles.size() && static_cast<int>(screened.size()) < options.screen; ++i) {
-    if (SecondsSince(t0) >= max_seconds) break;
-    const BodyParams p = ApplyDepthHypothesis(model, prefix.params, singles[i], nullptr,
-                                              options.snap_to_keypoints ? &rays : nullptr);
-    if (JointDistance(model, p, prefix.params) < 0.03) continue;  // the bone lies across the ray
-    screen(singles[i], p);
+  const RowMatrixX3d prefix_joints = PoseBody(model, prefix.params, false).joints;
+  std::vector<DepthHypothesis> hypotheses = {singles[0]};
+  std::vector<BodyParams> candidates = {prefix.params};
+  for (size_t i = 1; i < singles.size() && static_cast<int>(candidates.size()) < options.screen; ++i) {
+    BodyParams p = ApplyDepthHypothesis(model, prefix.params, singles[i], nullptr, observed);
+    if (JointDistance(model, p, prefix_joints) < 0.03) continue;  // the bone lies across the ray
+    hypotheses.push_back(singles[i]);
+    candidates.push_back(std::move(p));
+  }
+  const std::vector<double> scores = runner->Energies(next, candidates);
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    if (i > 0 && SecondsSince(t0) >= max_seconds) break;
+    screen(hypotheses[i], candidates[i], scores[i]);
   }
   // The combination of every part whose best mirror beat the fitted configuration.
   DepthHypothesis combined;
@@ -337,9 +344,10 @@ std::vector<Attempt> RunWithHypotheses(const BodyModel& model, StageRunner* runn
   }
   int parts = 0;
   for (double g : gain) parts += g > 0;
-  if (parts >= 2 && SecondsSince(t0) < max_seconds)
-    screen(combined, ApplyDepthHypothesis(model, prefix.params, combined, nullptr,
-                                           options.snap_to_keypoints ? &rays : nullptr));
+  if (parts >= 2 && SecondsSince(t0) < max_seconds) {
+    const BodyParams p = ApplyDepthHypothesis(model, prefix.params, combined, nullptr, observed);
+    screen(combined, p, runner->Energies(next, {p})[0]);
+  }
 
   std::vector<size_t> rank(screened.size());
   for (size_t i = 0; i < rank.size(); ++i) rank[i] = i;
@@ -554,14 +562,22 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
     const double r = noise / pixel_scale / options.selection_noise_px;
     return std::clamp(r * r, 1.0, std::max(1.0, options.selection_prior_scale));
   };
-  auto best_of = [&](size_t from, size_t to) {
-    const double scale = selection_scale();
+  // The winner of attempts [from, to): each selection energy computed once.
+  auto best_of = [&](size_t from, size_t to, double scale) {
     size_t b = from;
-    for (size_t a = from + 1; a < to; ++a)
-      if (Better(attempts[a], attempts[b], options, scale)) b = a;
+    double b_energy = SelectionEnergy(attempts[b], options, scale);
+    for (size_t a = from + 1; a < to; ++a) {
+      const double energy = SelectionEnergy(attempts[a], options, scale);
+      const bool better = attempts[a].report.failed != attempts[b].report.failed ? !attempts[a].report.failed
+                                                                                 : energy < b_energy;
+      if (better) {
+        b = a;
+        b_energy = energy;
+      }
+    }
     return b;
   };
-  const size_t best_first = best_of(0, attempts.size());
+  const size_t best_first = best_of(0, attempts.size(), selection_scale());
   const double err = MeanError(model, points, input, options, attempts[best_first].params, nullptr);
   bool try_flip = options.flip == FlipMode::kAlways;
   std::string why;
@@ -578,8 +594,9 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   if (try_flip) {
     const size_t turned_from = attempts.size();
     run_starts(TurnAround(model, first), first_name == "front" ? "back" : "front");
-    const size_t best_turned = best_of(turned_from, attempts.size());
-    const bool turned_won = Better(attempts[best_turned], attempts[best_first], options, selection_scale());
+    const double scale = selection_scale();
+    const size_t best_turned = best_of(turned_from, attempts.size(), scale);
+    const bool turned_won = Better(attempts[best_turned], attempts[best_first], options, scale);
     best = turned_won ? best_turned : best_first;
     const size_t loser = turned_won ? best_first : best_turned;
     char buffer[200];

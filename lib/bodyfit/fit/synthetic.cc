@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "bodyfit/fit/bench_metrics.h"
@@ -11,6 +12,31 @@
 #include "bodyfit/model/lbs.h"
 
 namespace bodyfit {
+namespace {
+
+// The 25 model points of a posed body projected into the camera; has[i] false for points the
+// model cannot produce or that lie behind the camera.
+struct ProjectedPoints {
+  Eigen::Matrix<double, 25, 2> px = Eigen::Matrix<double, 25, 2>::Zero();
+  std::array<bool, 25> has{};
+};
+
+ProjectedPoints ProjectModelPoints(const PosedBody& body, const Body25ModelPoints& points, const PinholeCamera& camera) {
+  ProjectedPoints out;
+  for (int i = 0; i < kBody25NumPoints; ++i) {
+    const ModelPoint& mp = points[i];
+    if (mp.kind == ModelPoint::Kind::kNone) continue;
+    const Eigen::Vector3d P = mp.kind == ModelPoint::Kind::kSurface ? Eigen::Vector3d(body.keypoints.row(mp.index))
+                                                                     : Eigen::Vector3d(body.joints.row(mp.index));
+    double px[2];
+    if (!Project(camera, P.data(), px)) continue;
+    out.px.row(i) << px[0], px[1];
+    out.has[i] = true;
+  }
+  return out;
+}
+
+}  // namespace
 
 Eigen::Matrix<double, 25, 3> SyntheticKeypoints(const BodyModel& model, const Body25ModelPoints& points,
                                                 const BodyParams& params, const PinholeCamera& camera,
@@ -19,15 +45,11 @@ Eigen::Matrix<double, 25, 3> SyntheticKeypoints(const BodyModel& model, const Bo
   std::normal_distribution<double> noise(0.0, 1.0);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   Eigen::Matrix<double, 25, 3> kp = Eigen::Matrix<double, 25, 3>::Zero();
+  const ProjectedPoints clean = ProjectModelPoints(body, points, camera);
   for (int i = 0; i < kBody25NumPoints; ++i) {
-    const ModelPoint& mp = points[i];
-    if (mp.kind == ModelPoint::Kind::kNone) continue;
-    const Eigen::Vector3d P = mp.kind == ModelPoint::Kind::kSurface ? Eigen::Vector3d(body.keypoints.row(mp.index))
-                                                                     : Eigen::Vector3d(body.joints.row(mp.index));
-    double px[2];
-    if (!Project(camera, P.data(), px)) continue;
-    kp(i, 0) = px[0] + options.noise_px * noise(*rng);
-    kp(i, 1) = px[1] + options.noise_px * noise(*rng);
+    if (!clean.has[i]) continue;
+    kp(i, 0) = clean.px(i, 0) + options.noise_px * noise(*rng);
+    kp(i, 1) = clean.px(i, 1) + options.noise_px * noise(*rng);
     kp(i, 2) = 1.0;
   }
   // Neck and MidHip as detectors give them: midpoints of shoulders and hips.
@@ -100,14 +122,10 @@ DetectorKeypoints DetectorLikeKeypoints(const BodyModel& model, const Body25Mode
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   DetectorKeypoints out;
   // Clean positions, as SyntheticKeypoints.
+  const ProjectedPoints clean = ProjectModelPoints(body, points, camera);
   for (int i = 0; i < kBody25NumPoints; ++i) {
-    const ModelPoint& mp = points[i];
-    if (mp.kind == ModelPoint::Kind::kNone) continue;
-    const Eigen::Vector3d P = mp.kind == ModelPoint::Kind::kSurface ? Eigen::Vector3d(body.keypoints.row(mp.index))
-                                                                     : Eigen::Vector3d(body.joints.row(mp.index));
-    double px[2];
-    if (!Project(camera, P.data(), px)) continue;
-    out.clean_px.row(i) << px[0], px[1];
+    if (!clean.has[i]) continue;
+    out.clean_px.row(i) = clean.px.row(i);
     out.has_clean[i] = true;
   }
   const int mids[2][3] = {{body25::kNeck, body25::kRShoulder, body25::kLShoulder},
