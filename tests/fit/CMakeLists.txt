@@ -7,3 +7,4 @@ bodyfit_add_test(NAME fit/synthetic_test SRCS synthetic_test.cc LINK_LIBS bodyfi
 bodyfit_add_test(NAME fit/joint_visibility_test SRCS joint_visibility_test.cc LINK_LIBS bodyfit_fit)
 bodyfit_add_test(NAME fit/joint_completion_test SRCS joint_completion_test.cc LINK_LIBS bodyfit_fit)
 bodyfit_add_test(NAME fit/sequence_test SRCS sequence_test.cc LINK_LIBS bodyfit_fit)
+bodyfit_add_test(NAME fit/lifter_test SRCS lifter_test.cc LINK_LIBS bodyfit_fit)

@@ -355,6 +355,10 @@ int RunBench(int argc, char** argv) {
   bool jet_jacobian = false;
   app.add_flag("--jet-jacobian", jet_jacobian,
                "FitOptions::analytic_jacobian off: the model points' derivatives by a Jet pass (before 2026-12)");
+  std::string lifter_file, lifter_use = "start";
+  app.add_option("--lifter", lifter_file, "FitOptions::lifter: keypoint lifter weights (.blf)");
+  app.add_option("--lifter-use", lifter_use, "FitOptions::lifter_use: start (one more start) or init (refined)")
+      ->check(CLI::IsMember({"start", "init"}));
   double selection_noise = -1.0;
   app.add_option("--selection-noise", selection_noise, "FitOptions::selection_noise_px (default: the library's)");
   double selection_scale = -1.0;
@@ -494,6 +498,10 @@ int RunBench(int argc, char** argv) {
   options.dense_qr = dense_qr;
   options.analytic_jacobian = !jet_jacobian;
   if (ftol > 0) options.function_tolerance = ftol;
+  if (!lifter_file.empty()) {
+    options.lifter = std::make_shared<const KeypointLifter>(KeypointLifter::Load(lifter_file));
+    options.lifter_use = lifter_use == "init" ? LifterUse::kInit : LifterUse::kStart;
+  }
   if (!selection_prior.empty()) {
     options.selection_prior = LoadNamedPosePrior(selection_prior, assets).prior;
     options.selection_prior_weight = selection_weight;

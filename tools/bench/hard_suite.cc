@@ -158,12 +158,24 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
     std::vector<double> pa12, pa24, mp, lean, leg, arm, fit2d, in2d, cpu, iterations;
     std::array<int, 2 * kNumLimbBones> bc{};
     int fails = 0;
+    std::vector<double> lifter_pa12;
+    int lifter_flips[2] = {0, 0};
     for (const HardCase& c : cases) {
       std::mt19937_64 rng = CaseRng(suite.seed, c.id, cond_index);
       const DetectorKeypoints det = DetectorLikeKeypoints(model, points, c.view.params, c.view.camera, cond.detector, &rng);
       FitInput input;
       input.camera = c.view.camera;
       input.keypoints = det.keypoints;
+      if (options.lifter) {  // the lifter's estimate alone (mean shape), for comparison
+        BodyParams lifted;
+        if (options.lifter->Predict(det.keypoints, c.view.camera, options.min_confidence, &lifted)) {
+          const Joints24 gt = PoseBody(model, c.view.params, false).joints;
+          const Joints24 lj = PoseBody(model, lifted, false).joints;
+          lifter_pa12.push_back(1e3 * PaMpjpeOver(lj, gt, LimbJointIds()));
+          for (int f : LimbDepthFlips(lj, gt))
+            if (f >= 0) lifter_flips[0] += f, lifter_flips[1] += 1;
+        }
+      }
       const double t0 = ThreadCpuSeconds();
       const FitResult r = FitBody(model, input, options);
       FitRecord rec;
@@ -256,6 +268,10 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
                 cond.name.c_str(), pa12.size(), fails, Mean(pa12), Percentile(pa12, 0.5), Mean(pa24),
                 Percentile(pa24, 0.5), Mean(mp), flip_rate, Mean(lean), Mean(leg), Mean(arm), Mean(fit2d), Mean(in2d),
                 Percentile(cpu, 0.5), Percentile(cpu, 0.9), Percentile(iterations, 0.5));
+    if (!lifter_pa12.empty())
+      std::printf("|   (lifter alone, mean shape) | %zu | | %.1f / %.1f | | | %.1f | | | | | | |\n", lifter_pa12.size(),
+                  Mean(lifter_pa12), Percentile(lifter_pa12, 0.5),
+                  lifter_flips[1] ? 100.0 * lifter_flips[0] / lifter_flips[1] : 0.0);
     std::fflush(stdout);
     bone_counts.push_back(bc);
     table.push_back({{"condition", cond.slug}, {"name", cond.name}, {"fits", pa12.size()}, {"fails", fails},

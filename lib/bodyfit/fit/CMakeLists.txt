@@ -6,6 +6,7 @@ add_library(bodyfit_fit STATIC
   fit_options.cc
   fitter.cc
   joint_visibility.cc
+  lifter.cc
   joint_completion.cc
   model_points.cc
   pose_prior.cc

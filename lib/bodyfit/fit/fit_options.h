@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "bodyfit/fit/lifter.h"
 #include "bodyfit/fit/pose_prior.h"
 
 namespace bodyfit {
@@ -76,6 +77,8 @@ struct DepthHypothesisOptions {
   // is not refined again. 0 = off (every start branches and every candidate is refined).
   double same_basin_m = 0.02;
 };
+
+enum class LifterUse { kStart, kInit };
 
 struct FitOptions {
   // Camera stage, then four annealed stages with falling prior weights (SMPLify's schedule shape:
@@ -148,6 +151,11 @@ struct FitOptions {
   double selection_prior_weight = 0.0;
   // Pose prior; nullptr means the L2 prior (`--prior none` is NoPosePrior, fit/pose_prior.h).
   std::shared_ptr<const PosePrior> pose_prior;
+  // Keypoint lifter (fit/lifter.h): its estimate of pose and orientation from the keypoints is
+  // one more start (lifter_use kStart) or is refined as an external estimate would be (kInit: the
+  // --init path, its anchor and stages); nullptr = none. Ignored when FitInput::init is given.
+  std::shared_ptr<const KeypointLifter> lifter;
+  LifterUse lifter_use = LifterUse::kStart;
   // More terms in every stage (FitTerms); nullptr = none.
   std::shared_ptr<const FitTerms> extra_terms;
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "bodyfit/fit/body_evaluator.h"
 #include "bodyfit/fit/camera_init.h"
@@ -507,6 +508,20 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   const L2PosePrior l2_prior;
   const PosePrior& prior = options.pose_prior ? *options.pose_prior : static_cast<const PosePrior&>(l2_prior);
   const Body25ModelPoints points = MakeBody25ModelPoints(model);
+  // The keypoint lifter's estimate: one more start, or refined as an external estimate.
+  std::optional<BodyParams> lifted;
+  if (!input.init && options.lifter) {
+    BodyParams estimate;
+    if (options.lifter->Predict(input.keypoints, input.camera, options.min_confidence, &estimate)) {
+      if (options.lifter_use == LifterUse::kInit) {
+        FitInput refine = input;
+        refine.init = &estimate;
+        refine.init_has_translation = false;
+        return FitCleanInput(model, refine, options, t0, std::move(result));
+      }
+      lifted = estimate;
+    }
+  }
   BodyParams start;
   start.betas.assign(kNumBetas, 0.0);
   if (input.init != nullptr) {
@@ -544,12 +559,24 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   // (same camera and orientation); the lowest final energy wins. The front/back test, when it
   // runs, turns every start around (the best turned start is not always the turned best start: a
   // body seen from behind may fit best from rest).
-  std::vector<std::pair<std::string, std::vector<double>>> starts = {
+  struct Start {
+    std::string name;
+    std::vector<double> pose;
+    bool own_orientation = false;  // the lifter's: its global orientation replaces the torso's
+    std::array<double, 3> orientation{};
+  };
+  std::vector<Start> starts = {
       {input.init ? "init" : "rest", std::vector<double>(first.body_pose.begin(), first.body_pose.end())}};
   if (!input.init && options.prior_starts > 0) {
     const std::vector<std::vector<double>> poses = prior.StartPoses();
     for (int k = 0; k < options.prior_starts && k < static_cast<int>(poses.size()); ++k)
-      if (poses[k].size() == kBodyPoseSize) starts.emplace_back("prior pose " + std::to_string(k), poses[k]);
+      if (poses[k].size() == kBodyPoseSize) starts.push_back(Start{"prior pose " + std::to_string(k), poses[k]});
+  }
+  if (lifted) {
+    Start s{"lifter", std::vector<double>(lifted->body_pose.begin(), lifted->body_pose.end())};
+    s.own_orientation = true;
+    s.orientation = lifted->global_orient;
+    starts.push_back(std::move(s));
   }
   std::vector<Attempt> attempts;
   const JointRays rays = KeypointRays(input, options.min_confidence);
@@ -564,16 +591,20 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
     for (size_t i = 0; i < starts.size(); ++i) {
       if (i > 0 && SecondsSince(t0) >= options.max_seconds) break;  // the given start always runs
       BodyParams s = base;
-      std::copy(starts[i].second.begin(), starts[i].second.end(), s.body_pose.begin());
+      std::copy(starts[i].pose.begin(), starts[i].pose.end(), s.body_pose.begin());
+      if (starts[i].own_orientation) {
+        s.global_orient = starts[i].orientation;
+        if (orientation != first_name) s = TurnAround(model, s);
+      }
       if (!with_hypotheses) {
         attempts.push_back(RunAttempt(&runner, used_stages, s, orientation, t0, options.max_seconds));
-        attempts.back().report.start = starts[i].first;
+        attempts.back().report.start = starts[i].name;
         continue;
       }
       Attempt prefix;
       prefix.params = s;
       prefix.report.orientation = orientation;
-      prefix.report.start = starts[i].first;
+      prefix.report.start = starts[i].name;
       RunStages(&runner, used_stages, 0, options.hypotheses.after_stages, &prefix, t0, options.max_seconds);
       Finish(&prefix);
       prefixes.push_back(std::move(prefix));
