@@ -99,7 +99,7 @@ endif()
 # cmake --install build --prefix P: P/bin/bodyfit, the assets it loads in P/share/bodyfit/ (found
 # relative to the binary, core/asset_paths.h), the library's headers in P/include/bodyfit/ and its
 # static libraries in P/lib/ (README "Installing"; tested by tests/app/install_test.cmake).
-install(DIRECTORY assets/body_model assets/prior DESTINATION ${CMAKE_INSTALL_DATADIR}/bodyfit)
+install(DIRECTORY assets/body_model assets/prior assets/lifter DESTINATION ${CMAKE_INSTALL_DATADIR}/bodyfit)
 install(DIRECTORY lib/bodyfit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
 install(TARGETS bodyfit_core bodyfit_model bodyfit_keypoints bodyfit_fit bodyfit_prior bodyfit_motion bodyfit_io
                 bodyfit_render

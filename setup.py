@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # `pip install .` for the Python module bodyfit (README "Python"): builds the CMake target
 # bodyfit_python (python/CMakeLists.txt) with the interpreter that runs pip, and puts the package
-# python/bodyfit/, the extension and the assets it loads by default (assets/body_model,
+# python/bodyfit/, the extension and the assets it loads by default (assets/body_model, assets/lifter,
 # assets/prior, found beside the extension: core/asset_paths.h) into the wheel. Nothing is
 # downloaded: use `pip install --no-build-isolation --no-index .` in a venv made with
 # --system-site-packages, so that Debian's setuptools, wheel and numpy are used.
@@ -35,7 +35,7 @@ class CMakeBuild(build_ext):
             sys.exit(f"setup.py: expected one _bodyfit*.so in {build / 'python' / 'bodyfit'}, found {len(built)}")
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(built[0], target)
-        for folder in ("body_model", "prior"):
+        for folder in ("body_model", "prior", "lifter"):
             shutil.copytree(ROOT / "assets" / folder, target.parent / "assets" / folder, dirs_exist_ok=True)
 
 

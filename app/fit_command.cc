@@ -172,6 +172,11 @@ void RegisterFitCommand(CLI::App* app, CommandRunner* runner, const AssetPaths& 
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   cmd->add_option("--flip", o->flip, "Front/back test")->check(CLI::IsMember({"auto", "always", "never"}))->capture_default_str();
+  cmd->add_option("--lifter", o->lifter,
+                  "Keypoint lifter: auto (the shipped assets/lifter/lifter_default.blf), none (the search from the "
+                  "rest pose and the prior's poses, as before 2026-12-21), or a .blf file; its estimate of the pose "
+                  "from the keypoints is refined (README \"Fitting\"); ignored with --init")
+      ->capture_default_str();
   cmd->add_option("--prior", o->prior,
                   "Pose prior: auto (gmm, else posendf, else l2: the best shipped), posendf (non-commercial "
                   "default weights), posendf-open (weights without non-commercial data), gmm (8-component "

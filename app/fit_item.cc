@@ -191,6 +191,9 @@ FitContext MakeFitContext(const FitCommandOptions& o) {
   ctx.prior = prior.name;
   ctx.options.pose_prior = prior.prior;
   for (FitStage& stage : ctx.options.stages) stage.pose_prior_weight *= o.prior_weight;
+  if (o.lifter != "none")
+    ctx.options.lifter =
+        std::make_shared<const KeypointLifter>(KeypointLifter::Load(o.lifter == "auto" ? o.assets.lifter : o.lifter));
   ctx.options.Validate();
   if (!o.out_dir.empty()) {  // empty: the Python module's fit, which writes nothing
     namespace fs = std::filesystem;

@@ -69,6 +69,7 @@ struct FitCommandOptions {
   int starts = FitOptions().prior_starts;  // extra starts from the prior's typical poses
   std::string prior = "auto";  // auto | posendf | posendf-open | gmm | l2 | none
   double prior_weight = 1.0;   // multiplies every stage's pose-prior weight (--prior-weight)
+  std::string lifter = "auto";  // auto (the shipped assets/lifter/lifter_default.blf), none, or a .blf file
   std::string prior_file;      // weights file; default: the prior's file in `assets`
   AssetPaths assets;           // the shipped files (main resolves them once)
   bool no_debug_image = false;

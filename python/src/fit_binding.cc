@@ -42,7 +42,7 @@ py::object Fit(const py::object& keypoints, const py::object& image_size, const 
                const std::string& keypoint_format, int max_people, double min_confidence, const py::object& focal,
                const py::object& fov, const py::object& principal_point, const std::string& init_key, double init_weight,
                double init_unseen_weight, const std::string& flip, bool hypotheses, int starts, double prior_weight,
-               const py::object& prior_file, double max_megapixels, double max_keypoint_mb) {
+               const py::object& prior_file, double max_megapixels, double max_keypoint_mb, const std::string& lifter) {
   FitCommandOptions o;
   o.assets = ModuleAssets();
   o.model_path = model.is_none()                        ? o.assets.body_model
@@ -51,6 +51,7 @@ py::object Fit(const py::object& keypoints, const py::object& image_size, const 
   o.prior = prior;
   if (!prior_file.is_none()) o.prior_file = py::str(prior_file).cast<std::string>();
   o.prior_weight = prior_weight;
+  o.lifter = lifter;
   BODYFIT_CHECK(std::isfinite(prior_weight) && prior_weight >= 0) << "prior_weight must be >= 0";
   BODYFIT_CHECK(starts >= 0 && starts <= 64) << "starts must be in 0..64";
   o.starts = starts;
@@ -192,6 +193,7 @@ void BindFit(py::module_& m) {
         py::arg("hypotheses") = d.hypotheses == "on", py::arg("starts") = d.starts,
         py::arg("prior_weight") = d.prior_weight, py::arg("prior_file") = py::none(),
         py::arg("max_megapixels") = d.max_megapixels, py::arg("max_keypoint_mb") = d.max_keypoint_mb,
+        py::arg("lifter") = d.lifter,
         R"(Fits the body model to 2D keypoints, as `bodyfit fit` does (same steps, same defaults), and
 returns what it writes into <stem>_<person>.json, as a dict: betas, global_orient, body_pose,
 transl (metres, camera frame), camera, joints_3d, keypoints, energies, final_energy, stages, flip,
@@ -215,6 +217,7 @@ init        an initial estimate (--init): a path (JSON or .npz) or a dict with t
 prior       'auto', 'gmm', 'gmm-open', 'posendf', 'posendf-open', 'l2' or 'none' (--prior),
             prior_file, prior_weight as the flags.
 model       None (the default model), a path (.bfm or SMPL-family .npz) or a BodyModel.
+lifter      'auto' (the shipped keypoint lifter), 'none' or a .blf path (--lifter).
 Others: keypoint_format, min_confidence, flip ('auto', 'always', 'never'), hypotheses (bool),
 starts, max_megapixels, max_keypoint_mb: as the flags of the same name.
 Raises bodyfit.Error with the CLI's one-line message for bad input (naming the file).)");

@@ -37,10 +37,11 @@ PYBIND11_MODULE(_bodyfit, m) {
         d["posendf_open"] = a.posendf_open;
         d["gmm"] = a.gmm;
         d["gmm_open"] = a.gmm_open;
+        d["lifter"] = a.lifter;
         return d;
       },
       "The assets folder in use and its files, as a dict (dir, source: how it was chosen, body_model,\n"
-      "posendf, posendf_open, gmm, gmm_open): $BODYFIT_ASSETS, else the package's own assets/ (pip\n"
+      "posendf, posendf_open, gmm, gmm_open, lifter): $BODYFIT_ASSETS, else the package's own assets/ (pip\n"
       "install), else the source tree's; $BODYFIT_MODEL, $BODYFIT_POSENDF, ... replace single files.");
   bodyfit::python::BindModel(m);
   bodyfit::python::BindPriors(m);

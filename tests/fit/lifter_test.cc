@@ -206,6 +206,7 @@ TEST(LifterTest, TheFitStartsFromTheLifterOrRefinesIt) {
   options.lifter = std::make_shared<const KeypointLifter>(
       KeypointLifter::Parse(BlfFile(8, 1, RandomWeights(8, 1, 5)), "random.blf"));
   options.hypotheses.enabled = false;
+  options.lifter_use = LifterUse::kStart;
   const FitResult a = FitBody(Model(), input, options);
   ASSERT_TRUE(a.ok) << a.message;
   auto count = [&](const std::string& start) {
@@ -213,11 +214,22 @@ TEST(LifterTest, TheFitStartsFromTheLifterOrRefinesIt) {
   };
   EXPECT_GE(count("lifter"), 1);
   EXPECT_EQ(count("lifter"), count("rest"));  // one per orientation tried
+  // kInit: the estimate refined alone (no search) unless the refined fit is poor.
   options.lifter_use = LifterUse::kInit;
+  options.lifter_fallback_fraction = 1e9;
   const FitResult b = FitBody(Model(), input, options);
   ASSERT_TRUE(b.ok) << b.message;
-  ASSERT_FALSE(b.attempts.empty());
-  for (const FitAttempt& t : b.attempts) EXPECT_EQ(t.start, "init");
+  ASSERT_EQ(b.attempts.size(), 1u);
+  EXPECT_EQ(b.attempts[0].start, "lifter");
+  EXPECT_EQ(b.flip_decision, "lifter estimate refined");
+  EXPECT_LT(b.iterations, a.iterations);
+  // A fallback fraction of 0 calls every fit poor: the search runs as well, the lifter among its starts.
+  options.lifter_fallback_fraction = 0.0;
+  const FitResult c = FitBody(Model(), input, options);
+  ASSERT_TRUE(c.ok) << c.message;
+  EXPECT_NE(c.flip_decision.find("searched"), std::string::npos) << c.flip_decision;
+  EXPECT_GT(c.iterations, b.iterations);
+  EXPECT_LE(c.mean_error_px, b.mean_error_px + 1e-9);  // the better fit to the points won
 }
 
 }  // namespace

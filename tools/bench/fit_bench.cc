@@ -359,6 +359,14 @@ int RunBench(int argc, char** argv) {
   app.add_option("--lifter", lifter_file, "FitOptions::lifter: keypoint lifter weights (.blf)");
   app.add_option("--lifter-use", lifter_use, "FitOptions::lifter_use: start (one more start) or init (refined)")
       ->check(CLI::IsMember({"start", "init"}));
+  double lifter_weights[3] = {-1.0, -1.0, -1.0};
+  app.add_option("--lifter-weight", lifter_weights[0], "FitOptions::lifter_init_weight (--lifter-use init)");
+  app.add_option("--lifter-unseen-weight", lifter_weights[1], "FitOptions::lifter_unseen_weight");
+  app.add_option("--lifter-sigma", lifter_weights[2], "FitOptions::lifter_sigma");
+  double lifter_fallback = -1.0;
+  app.add_option("--lifter-fallback", lifter_fallback, "FitOptions::lifter_fallback_fraction (--lifter-use init)");
+  double lifter_selection = -1.0;
+  app.add_option("--lifter-selection", lifter_selection, "FitOptions::lifter_selection_weight");
   double selection_noise = -1.0;
   app.add_option("--selection-noise", selection_noise, "FitOptions::selection_noise_px (default: the library's)");
   double selection_scale = -1.0;
@@ -501,6 +509,11 @@ int RunBench(int argc, char** argv) {
   if (!lifter_file.empty()) {
     options.lifter = std::make_shared<const KeypointLifter>(KeypointLifter::Load(lifter_file));
     options.lifter_use = lifter_use == "init" ? LifterUse::kInit : LifterUse::kStart;
+    if (lifter_selection >= 0) options.lifter_selection_weight = lifter_selection;
+    if (lifter_weights[0] >= 0) options.lifter_init_weight = lifter_weights[0];
+    if (lifter_weights[1] >= 0) options.lifter_unseen_weight = lifter_weights[1];
+    if (lifter_weights[2] > 0) options.lifter_sigma = lifter_weights[2];
+    if (lifter_fallback >= 0) options.lifter_fallback_fraction = lifter_fallback;
   }
   if (!selection_prior.empty()) {
     options.selection_prior = LoadNamedPosePrior(selection_prior, assets).prior;

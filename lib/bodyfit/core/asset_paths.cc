@@ -37,6 +37,7 @@ AssetPaths AssetPathsIn(const std::string& dir) {
   a.posendf_open = dir + "/prior/posendf_open.bpn";
   a.gmm = dir + "/prior/gmm8.json";
   a.gmm_open = dir + "/prior/gmm8_open.json";
+  a.lifter = dir + "/lifter/lifter_default.blf";
   return a;
 }
 
@@ -68,6 +69,7 @@ AssetPaths ResolveAssetPaths(const AssetSearch& search) {
   OverrideFromEnv("BODYFIT_POSENDF_OPEN", &a.posendf_open);
   OverrideFromEnv("BODYFIT_GMM", &a.gmm);
   OverrideFromEnv("BODYFIT_GMM_OPEN", &a.gmm_open);
+  OverrideFromEnv("BODYFIT_LIFTER", &a.lifter);
   return a;
 }
 

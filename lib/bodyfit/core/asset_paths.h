@@ -19,6 +19,7 @@ struct AssetPaths {
   std::string posendf_open;  // <dir>/prior/posendf_open.bpn, or $BODYFIT_POSENDF_OPEN
   std::string gmm;           // <dir>/prior/gmm8.json, or $BODYFIT_GMM
   std::string gmm_open;      // <dir>/prior/gmm8_open.json, or $BODYFIT_GMM_OPEN
+  std::string lifter;        // <dir>/lifter/lifter_default.blf, or $BODYFIT_LIFTER
 };
 
 // The files of the assets folder `dir`, without looking at the environment (`source` is left
@@ -44,7 +45,8 @@ struct AssetSearch {
 // A folder given by 1 or 2 must exist (else Error naming it). With none found, `dir` is the
 // install-prefix folder (or else the source tree), so that a missing file is reported where an
 // installed binary looks for it, and `source` is "none found". Then each file's own variable
-// ($BODYFIT_MODEL, $BODYFIT_POSENDF, $BODYFIT_POSENDF_OPEN, $BODYFIT_GMM, $BODYFIT_GMM_OPEN),
+// ($BODYFIT_MODEL, $BODYFIT_POSENDF, $BODYFIT_POSENDF_OPEN, $BODYFIT_GMM, $BODYFIT_GMM_OPEN,
+// $BODYFIT_LIFTER),
 // where set and not empty, replaces that one file. Empty variables count as unset.
 AssetPaths ResolveAssetPaths(const AssetSearch& search);
 

@@ -155,7 +155,20 @@ struct FitOptions {
   // one more start (lifter_use kStart) or is refined as an external estimate would be (kInit: the
   // --init path, its anchor and stages); nullptr = none. Ignored when FitInput::init is given.
   std::shared_ptr<const KeypointLifter> lifter;
-  LifterUse lifter_use = LifterUse::kStart;
+  LifterUse lifter_use = LifterUse::kInit;
+  // kInit: the anchor and kernel of the lifter's estimate (as init_weight, init_unseen_weight and
+  // init_sigma for an external estimate; tuned on the hard benchmark's tune set, README
+  // "Fitting"); when the refined fit's mean 2D error exceeds lifter_fallback_fraction x the
+  // larger side of the keypoints' box, the search runs too (the lifter one more start) and the
+  // better fit to the points wins (0: always search as well).
+  double lifter_init_weight = 200.0;
+  double lifter_unseen_weight = 10000.0;
+  double lifter_sigma = 50.0;
+  double lifter_fallback_fraction = 0.1;
+  // kStart: the selection energy of every attempt also gets this weight times the mean squared
+  // distance (m^2) of its 12 limb joints from the lifter's (relative to the pelvis, camera frame),
+  // so that among fits of similar energy the one whose limbs point as the lifter's wins; 0 = off.
+  double lifter_selection_weight = 0.0;
   // More terms in every stage (FitTerms); nullptr = none.
   std::shared_ptr<const FitTerms> extra_terms;
 

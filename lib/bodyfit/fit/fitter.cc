@@ -239,7 +239,33 @@ struct Attempt {
   FitAttempt report;
   std::map<std::string, double> energies;
   std::string failure;  // the first failed stage and Ceres' reason
+  // Mean squared distance (m^2) of its limb joints from the lifter's estimate's, both relative to
+  // the pelvis in the camera frame (FitOptions::lifter_selection_weight); 0 without a lifter.
+  double lifter_d2 = 0.0;
 };
+
+// The limb joints (hips, knees, ankles, shoulders, elbows, wrists).
+constexpr int kLimbJoints[12] = {1, 2, 4, 5, 7, 8, 16, 17, 18, 19, 20, 21};
+
+// The larger side of the box of the confident keypoints (px).
+double KeypointExtentPx(const Eigen::Matrix<double, 25, 3>& kp, double min_confidence) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = -lo;
+  for (int i = 0; i < 25; ++i)
+    if (kp(i, 2) >= min_confidence && kp(i, 2) > 0) {
+      lo = lo.cwiseMin(kp.row(i).head<2>().transpose());
+      hi = hi.cwiseMax(kp.row(i).head<2>().transpose());
+    }
+  return hi.x() >= lo.x() ? (hi - lo).maxCoeff() : 0.0;
+}
+
+double LifterDistance(const BodyModel& model, const BodyParams& params, const BodyParams& lifted) {
+  BodyParams l = lifted;
+  l.betas = params.betas;
+  const RowMatrixX3d a = PoseBody(model, params, false).joints, b = PoseBody(model, l, false).joints;
+  double d2 = 0.0;
+  for (int j : kLimbJoints) d2 += ((a.row(j) - a.row(0)) - (b.row(j) - b.row(0))).squaredNorm();
+  return d2 / 12.0;
+}
 
 // The energy that picks the winner among attempts: the final energy with the pose-prior term
 // scaled by `prior_scale` (SelectionPriorScale; 1 = the final energy), plus the ranking prior's
@@ -247,7 +273,7 @@ struct Attempt {
 double SelectionEnergy(const Attempt& a, const FitOptions& options, double prior_scale) {
   const auto it = a.energies.find("pose_prior");
   const double prior = it == a.energies.end() ? 0.0 : it->second;
-  double e = a.report.final_energy + (prior_scale - 1.0) * prior;
+  double e = a.report.final_energy + (prior_scale - 1.0) * prior + options.lifter_selection_weight * a.lifter_d2;
   if (options.selection_prior && options.selection_prior_weight > 0) {
     std::array<double, kBodyPoseSize> pose = a.params.body_pose;
     ceres::Problem::Options po;
@@ -513,13 +539,37 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   if (!input.init && options.lifter) {
     BodyParams estimate;
     if (options.lifter->Predict(input.keypoints, input.camera, options.min_confidence, &estimate)) {
+      lifted = estimate;
       if (options.lifter_use == LifterUse::kInit) {
         FitInput refine = input;
         refine.init = &estimate;
         refine.init_has_translation = false;
-        return FitCleanInput(model, refine, options, t0, std::move(result));
+        FitOptions o = options;
+        o.lifter = nullptr;
+        o.init_weight = options.lifter_init_weight;
+        o.init_unseen_weight = options.lifter_unseen_weight;
+        o.init_sigma = options.lifter_sigma;
+        FitResult refined = FitCleanInput(model, refine, o, t0, result);
+        const double extent = KeypointExtentPx(input.keypoints, options.min_confidence);
+        if (refined.ok && !(refined.mean_error_px > options.lifter_fallback_fraction * extent)) {
+          refined.flip_decision = "lifter estimate refined";
+          for (FitAttempt& a : refined.attempts) a.start = "lifter";
+          return refined;
+        }
+        // A poor fit (or none): the search, with the lifter's estimate as one more start; the
+        // better fit to the points wins.
+        o = options;
+        o.lifter_use = LifterUse::kStart;
+        FitResult searched = FitCleanInput(model, input, o, t0, result);
+        char why[160];
+        std::snprintf(why, sizeof(why), "lifter estimate refined to %.1f px (over %.2f x %.0f px): searched, ",
+                      refined.mean_error_px, options.lifter_fallback_fraction, extent);
+        const bool keep = refined.ok && !(searched.ok && searched.mean_error_px < refined.mean_error_px);
+        FitResult& r = keep ? refined : searched;
+        r.flip_decision = why + std::string(keep ? "refined kept" : "search won: " + searched.flip_decision);
+        r.iterations = refined.iterations + searched.iterations;
+        return std::move(r);
       }
-      lifted = estimate;
     }
   }
   BodyParams start;
@@ -626,7 +676,13 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
         attempts.push_back(std::move(a));
     }
   };
+  auto lifter_distances = [&](size_t from) {
+    if (lifted && options.lifter_selection_weight > 0)
+      for (size_t a = from; a < attempts.size(); ++a)
+        attempts[a].lifter_d2 = LifterDistance(model, attempts[a].params, *lifted);
+  };
   run_starts(first, first_name);
+  lifter_distances(0);
   // The pose prior's share in picking the winner grows with the noise the points show: the
   // median of the attempts' mean 2D errors (scaled px), over FitOptions::selection_noise_px,
   // squared, between 1 and selection_prior_scale (a fixed selection_prior_scale when the noise
@@ -674,6 +730,7 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   if (try_flip) {
     const size_t turned_from = attempts.size();
     run_starts(TurnAround(model, first), first_name == "front" ? "back" : "front");
+    lifter_distances(turned_from);
     const double scale = selection_scale();
     const size_t best_turned = best_of(turned_from, attempts.size(), scale);
     const bool turned_won = Better(attempts[best_turned], attempts[best_first], options, scale);
