@@ -9,11 +9,12 @@ add_library(bodyfit_app STATIC
   fit_item.cc
   model_commands.cc
   prior_commands.cc
-  sequence.cc)
+  sequence.cc
+  view.cc)
 target_include_directories(bodyfit_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bodyfit_app
   PUBLIC bodyfit_model bodyfit_io bodyfit_render bodyfit_prior CLI11::CLI11
-  PRIVATE Threads::Threads nlohmann_json::nlohmann_json)
+  PRIVATE Threads::Threads nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
 
 add_executable(bodyfit main.cc)
 target_link_libraries(bodyfit PRIVATE bodyfit_app CLI11::CLI11)

@@ -53,6 +53,8 @@ void RegisterFitCommand(CLI::App* app, CommandRunner* runner, const AssetPaths& 
 void RegisterPriorCommands(CLI::App* app, CommandRunner* runner, const AssetPaths& assets);
 // `bodyfit denoise` (app/denoise_command.cc); registered by RegisterPriorCommands.
 void RegisterDenoiseCommand(CLI::App* app, CommandRunner* runner, const AssetPaths& assets);
+// `bodyfit view` (app/view.cc).
+void RegisterViewCommand(CLI::App* app, CommandRunner* runner, const AssetPaths& assets);
 
 }  // namespace bodyfit
 

@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   bodyfit::RegisterModelCommands(&app, &runner, assets);
   bodyfit::RegisterFitCommand(&app, &runner, assets);
   bodyfit::RegisterPriorCommands(&app, &runner, assets);
+  bodyfit::RegisterViewCommand(&app, &runner, assets);
   // An unknown first word is an error even with --help after it (CLI11 would print the help and
   // exit 0, so a typo in a script looked like success).
   if (argc > 1 && argv[1][0] != '-') {

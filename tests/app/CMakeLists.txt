@@ -25,3 +25,10 @@ add_test(NAME app/slurm_array_test
 set_tests_properties(app/slurm_array_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
 bodyfit_add_test(NAME app/denoise_cli_test SRCS denoise_cli_test.cc LINK_LIBS nlohmann_json::nlohmann_json)
 add_dependencies(app_denoise_cli_test bodyfit)
+# `bodyfit view`: the page in headless Chromium (skipped without Debian's chromium) and bad input.
+bodyfit_add_test(NAME app/view_cli_test SRCS view_cli_test.cc
+  LINK_LIBS nlohmann_json::nlohmann_json bodyfit_io bodyfit_model bodyfit_render)
+add_dependencies(app_view_cli_test bodyfit)
+if(BODYFIT_HAVE_THREEJS)
+  target_compile_definitions(app_view_cli_test PRIVATE BODYFIT_HAVE_THREEJS)
+endif()

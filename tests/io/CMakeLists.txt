@@ -73,3 +73,4 @@ if(BODYFIT_HAVE_PYTEST)
   set_tests_properties(io/smplx_convention_test PROPERTIES TIMEOUT 300
     ENVIRONMENT "BODYFIT_BINARY=$<TARGET_FILE:bodyfit>;PYTHONDONTWRITEBYTECODE=1")
 endif()
+bodyfit_add_test(NAME io/viewer_page_test SRCS viewer_page_test.cc LINK_LIBS bodyfit_io)

@@ -7,7 +7,10 @@ set -eu
 PACKAGES="build-essential cmake pkg-config libeigen3-dev libceres-dev libgoogle-glog-dev \
 libopencv-dev nlohmann-json3-dev libtinygltf-dev libcli11-dev libzip-dev zlib1g-dev \
 libgtest-dev libgmock-dev libbenchmark-dev libjpeg-dev libpng-dev libtiff-dev libwebp-dev libexif-dev \
-python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest"
+python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest \
+libjs-three chromium"
+# libjs-three: three.js r111, compiled into `bodyfit view`'s page when the build is configured.
+# chromium: only for the tests (app/view_cli_test opens that page headless; about 550 MB).
 if [ "${1:-}" = "--fuzz" ]; then
   PACKAGES="clang-14 libclang-rt-14-dev"
 fi
