@@ -34,10 +34,12 @@ const std::string kImage = BODYFIT_ASSETS_DIR "/samples/000000000785.jpg";
 const std::string kKeypoints = BODYFIT_ASSETS_DIR "/samples/000000000785_keypoints.json";
 const std::string kStem = "000000000785";
 
-// Measured on the sample (README "Viewer"): the page's mask against the rasteriser's silhouette
-// has IoU 0.98; with the principal point 5% of the width (32 px) off it drops to 0.xx. Halfway
-// between the two, with room for a few boundary pixels of rasterisation differences.
-constexpr double kMinIoU = 0.9;
+// Measured on the sample (README "Viewer"; the body covers 17,400 of 640 x 425 pixels): the page's
+// mask against the rasteriser's silhouette has IoU 0.9987; the page's own mask with the principal
+// point moved by 0.5 / 1 / 2 px (#mask&shift=PX) against the unmoved one 0.967 / 0.938 / 0.880,
+// and #mask-shifted (32 px) 0.17 against the rasteriser. So 0.98 fails a camera half a pixel off
+// and leaves 0.019 (about 330 boundary pixels) for differences between the two rasterisers.
+constexpr double kMinIoU = 0.98;
 
 // Chromium's command, or "" where it is not installed ($BODYFIT_CHROMIUM overrides).
 std::string Chromium() {
@@ -115,11 +117,12 @@ class ViewCliTest : public ::testing::Test {
   }
   void SetUp() override { ASSERT_TRUE(fit_ok_) << "bodyfit fit failed on the sample"; }
 
-  // A copy of the fit folder to break.
+  // A copy of the fit folder to break, without a page.
   static std::string CopyOfFit(const std::string& name) {
     const std::string copy = *dir_ + "/" + name;
     fs::remove_all(copy);
     fs::copy(*dir_ + "/fit", copy);
+    fs::remove(copy + "/view.html");  // the page of another test
     return copy;
   }
 
@@ -164,6 +167,31 @@ TEST_F(ViewCliTest, WritesOneSelfContainedPage) {
   ASSERT_EQ(other.exit_code, 0) << other.err;
   EXPECT_EQ(other.out, "");
   EXPECT_EQ(Slurp(*dir_ + "/elsewhere.html"), html);
+}
+
+// One photo per stem, people in the order of their index; a person without .glb is posed from
+// its parameter file.
+TEST_F(ViewCliTest, ShowsEachPhotoOfAFolder) {
+  const std::string two = CopyOfFit("two");
+  fs::copy_file(two + "/" + kStem + "_0.json", two + "/other_0.json");
+  fs::copy_file(two + "/" + kStem + "_0.glb", two + "/other_0.glb");
+  fs::copy_file(two + "/" + kStem + "_0.json", two + "/" + kStem + "_12.json");  // no .glb
+  fs::copy_file(two + "/" + kStem + "_0.json", two + "/" + kStem + "_3.json");
+  fs::copy_file(two + "/" + kStem + "_0.glb", two + "/" + kStem + "_3.glb");
+  const auto r = RunBodyfit("view " + two);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("2 photo(s), 4 people"));
+  const std::string html = Slurp(two + "/view.html");
+  const size_t first = html.find("\"name\":\"" + kStem + "\"");
+  const size_t second = html.find("\"name\":\"other\"");
+  ASSERT_NE(first, std::string::npos);
+  ASSERT_NE(second, std::string::npos);
+  EXPECT_LT(first, second);  // sorted by stem
+  const size_t p0 = html.find("\"label\":\"person 0\""), p3 = html.find("\"label\":\"person 3\"");
+  const size_t p12 = html.find("\"label\":\"person 12\"");
+  EXPECT_LT(p0, p3);
+  EXPECT_LT(p3, p12);
+  EXPECT_LT(p12, second);
 }
 
 // The page's mask through the photo camera against bodyfit's rasteriser, for the .glb that

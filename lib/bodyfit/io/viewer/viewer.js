@@ -14,7 +14,8 @@
 // The URL's hash picks a mode (for tests; "#mask&photo=1"): "mask" draws only the meshes, flat
 // white on black, through the photo camera, on a canvas of the photo's pixel size at (0, 0);
 // "mask-shifted" does the same with the principal point moved 5% of the width to the right (a
-// deliberately wrong camera: the test asserts that it does not line up); "photo=K" shows photo K.
+// deliberately wrong camera: the test asserts that it does not line up), "shift=PX" by PX pixels
+// instead (with "mask": how far off a camera must be to fail the test); "photo=K" shows photo K.
 // When the page has drawn what it shows, document.title ends in " [ready]" (or starts with
 // "error:").
 (function () {
@@ -122,7 +123,8 @@
     renderer.setSize(photo.width, photo.height);
     renderer.setClearColor(0x000000, 1);
     document.body.appendChild(renderer.domElement);
-    PhotoProjection(camera, photo, shifted ? kShiftShare * photo.width : 0);
+    const shift = hash['shift'] !== undefined ? parseFloat(hash['shift']) : shifted ? kShiftShare * photo.width : 0;
+    PhotoProjection(camera, photo, shift);
     Render();
     document.title = baseTitle + ' [ready]';
   }
