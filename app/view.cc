@@ -29,6 +29,8 @@ namespace fs = std::filesystem;
 
 // A bodyfit parameter file is about 30 KB; anything far larger is not one.
 constexpr uint64_t kMaxFitFileBytes = 64ull << 20;
+// A person's .glb is about 1 MB (the default model); tinygltf takes sizes below 4 GiB.
+constexpr uint64_t kMaxGlbBytes = 1ull << 30;
 
 // A parameter file of the folder: <stem>_<person>.json with schema bodyfit-fit.
 struct FitFile {
@@ -75,7 +77,7 @@ PinholeCamera FitCamera(const nlohmann::json& j, const std::string& path) {
 
 // The bytes of a .glb, checked by parsing it (tinygltf): a corrupt file is an error naming it.
 std::string ReadGlb(const std::string& path) {
-  std::string bytes = ReadFileToString(path);
+  std::string bytes = ReadFileToString(path, kMaxGlbBytes);
   tinygltf::TinyGLTF loader;
   tinygltf::Model model;
   std::string err, warn;

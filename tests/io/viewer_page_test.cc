@@ -55,6 +55,7 @@ TEST(ViewerPage, HoldsTheScriptsAndTheDataWithoutClosingItsScriptElement) {
   EXPECT_THAT(html, HasSubstr("\\u003c/script>\\u003cscript>alert(1)"));
   EXPECT_THAT(html, Not(HasSubstr("alert(1)</script>")));
   EXPECT_THAT(html, HasSubstr("PhotoProjection"));  // the page's own script (io/viewer/viewer.js)
+  EXPECT_THAT(html, HasSubstr("Copyright (c) 2010-2017 three.js authors"));  // three.js's licence
 }
 
 TEST(ViewerPage, RefusesWhatItCannotShow) {

@@ -23,6 +23,23 @@ const char* ViewerPageStyle();
 
 namespace {
 
+// The notice that three.js's licence (Expat, as /usr/share/doc/libjs-three/copyright states it)
+// asks every copy to carry: the page holds one.
+constexpr const char* kThreeJsNotice =
+    "Copyright (c) 2010-2017 three.js authors\n"
+    "Permission is hereby granted, free of charge, to any person obtaining a copy of this software and\n"
+    "associated documentation files (the \"Software\"), to deal in the Software without restriction,\n"
+    "including without limitation the rights to use, copy, modify, merge, publish, distribute,\n"
+    "sublicense, and/or sell copies of the Software, and to permit persons to whom the Software is\n"
+    "furnished to do so, subject to the following conditions:\n"
+    "The above copyright notice and this permission notice shall be included in all copies or\n"
+    "substantial portions of the Software.\n"
+    "THE SOFTWARE IS PROVIDED \"AS IS\", WITHOUT WARRANTY OF ANY KIND, EXPRESS OR IMPLIED, INCLUDING BUT\n"
+    "NOT LIMITED TO THE WARRANTIES OF MERCHANTABILITY, FITNESS FOR A PARTICULAR PURPOSE AND\n"
+    "NONINFRINGEMENT. IN NO EVENT SHALL THE AUTHORS OR COPYRIGHT HOLDERS BE LIABLE FOR ANY CLAIM, DAMAGES\n"
+    "OR OTHER LIABILITY, WHETHER IN AN ACTION OF CONTRACT, TORT OR OTHERWISE, ARISING FROM, OUT OF OR IN\n"
+    "CONNECTION WITH THE SOFTWARE OR THE USE OR OTHER DEALINGS IN THE SOFTWARE.\n";
+
 // Text that goes inside <script>...</script> must not close the element early: a JSON document
 // can hold "</script>" in a string (a file name), and '<' only occurs inside strings, where the
 // escape \u003c means the same character.
@@ -105,8 +122,9 @@ std::string ViewerPageHtml(const std::vector<ViewerPhoto>& photos, const ViewerS
       "<p class=\"hint\">Drag to orbit, wheel to zoom, right-drag to pan. The photo shows in the photo view.</p>\n"
       "<div id=\"message\"></div>\n<div id=\"people\"></div></div>\n"
       "<div id=\"area\"><div id=\"stage\"><img id=\"photo\" alt=\"\"></div></div>\n"
-      "<!-- three.js r111 with its GLTFLoader and OrbitControls (MIT licence, https://threejs.org/license),"
-      " from Debian's libjs-three -->\n<script>\n";
+      "<!-- three.js r111 with its GLTFLoader and OrbitControls, from Debian's libjs-three.\n";
+  html += kThreeJsNotice;
+  html += "-->\n<script>\n";
   html += scripts.three;
   html += "\n</script>\n<script>\n";
   html += scripts.gltf_loader;
