@@ -34,11 +34,11 @@ const std::string kImage = BODYFIT_ASSETS_DIR "/samples/000000000785.jpg";
 const std::string kKeypoints = BODYFIT_ASSETS_DIR "/samples/000000000785_keypoints.json";
 const std::string kStem = "000000000785";
 
-// Measured on the sample (README "Viewer"; the body covers 17,400 of 640 x 425 pixels): the page's
-// mask against the rasteriser's silhouette has IoU 0.9987; the page's own mask with the principal
-// point moved by 0.5 / 1 / 2 px (#mask&shift=PX) against the unmoved one 0.967 / 0.938 / 0.880,
-// and #mask-shifted (32 px) 0.17 against the rasteriser. So 0.98 fails a camera half a pixel off
-// and leaves 0.019 (about 330 boundary pixels) for differences between the two rasterisers.
+// Measured on the sample (README "Viewer"; printed by this test): the page's mask against the
+// rasteriser's silhouette (about 17,400 of 640 x 425 pixels) has IoU 0.9987; with the principal
+// point 0.5 px off (#mask&shift=0.5) about 0.97, 32 px off (#mask-shifted) 0.17. So 0.98 fails a
+// camera half a pixel off and leaves 0.019 (about 330 boundary pixels) for the differences
+// between the two rasterisers.
 constexpr double kMinIoU = 0.98;
 
 // Chromium's command, or "" where it is not installed ($BODYFIT_CHROMIUM overrides).
@@ -211,14 +211,18 @@ TEST_F(ViewCliTest, MaskScreenshotLinesUpWithTheRenderer) {
     const std::string url = "file://" + fit_dir + "/view.html";
     Screenshot(chromium, url + "#mask", width, height, *dir_ + "/mask.png", *dir_);
     Screenshot(chromium, url + "#mask-shifted", width, height, *dir_ + "/shifted.png", *dir_);
+    Screenshot(chromium, url + "#mask&shift=0.5", width, height, *dir_ + "/half.png", *dir_);
     const cv::Mat mask = ScreenshotMask(*dir_ + "/mask.png");
-    const cv::Mat shifted = ScreenshotMask(*dir_ + "/shifted.png");
     ASSERT_EQ(mask.cols, width);
     ASSERT_EQ(mask.rows, height);
-    const double iou = IoU(mask, expected), iou_shifted = IoU(shifted, expected);
-    std::printf("%s: IoU with the rasteriser %.4f, shifted camera %.4f\n", folder.c_str(), iou, iou_shifted);
+    const double iou = IoU(mask, expected);
+    const double iou_shifted = IoU(ScreenshotMask(*dir_ + "/shifted.png"), expected);
+    const double iou_half = IoU(ScreenshotMask(*dir_ + "/half.png"), expected);
+    std::printf("%s: %d mesh pixels; IoU with the rasteriser %.4f, principal point 0.5 px off %.4f, 32 px off %.4f\n",
+                folder.c_str(), cv::countNonZero(expected), iou, iou_half, iou_shifted);
     EXPECT_GT(iou, kMinIoU);
     EXPECT_LT(iou_shifted, kMinIoU);
+    EXPECT_LT(iou_half, kMinIoU);
   }
 }
 

@@ -11,7 +11,7 @@ set(_three_vars BODYFIT_THREE_JS BODYFIT_GLTF_LOADER_JS BODYFIT_ORBIT_CONTROLS_J
 set(BODYFIT_THREE_MISSING "")
 foreach(_file IN LISTS _three_files)
   if(NOT EXISTS ${BODYFIT_THREEJS_DIR}/${_file} AND BODYFIT_THREE_MISSING STREQUAL "")
-    set(BODYFIT_THREE_MISSING "the viewer needs three.js from Debian's libjs-three, which was not installed when bodyfit was built (no ${BODYFIT_THREEJS_DIR}/${_file}): apt install libjs-three, then configure and build bodyfit again")
+    set(BODYFIT_THREE_MISSING "the viewer needs three.js r111 (Debian's libjs-three), which was not found when bodyfit was configured (no ${BODYFIT_THREEJS_DIR}/${_file}): apt install libjs-three, then configure and build bodyfit again")
   endif()
 endforeach()
 if(BODYFIT_THREE_MISSING STREQUAL "")
