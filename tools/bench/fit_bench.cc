@@ -356,7 +356,7 @@ int RunBench(int argc, char** argv) {
   app.add_flag("--jet-jacobian", jet_jacobian,
                "FitOptions::analytic_jacobian off: the model points' derivatives by a Jet pass (before 2026-12)");
   std::string lifter_file, lifter_use = "start";
-  app.add_option("--lifter", lifter_file, "FitOptions::lifter: keypoint lifter weights (.blf)");
+  app.add_option("--lifter", lifter_file, "FitOptions::lifter: keypoint lifter weights (.blf; auto: the shipped one, as bodyfit fit uses; default none)");
   app.add_option("--lifter-use", lifter_use, "FitOptions::lifter_use: start (one more start) or init (refined)")
       ->check(CLI::IsMember({"start", "init"}));
   double lifter_weights[3] = {-1.0, -1.0, -1.0};
@@ -507,7 +507,8 @@ int RunBench(int argc, char** argv) {
   options.analytic_jacobian = !jet_jacobian;
   if (ftol > 0) options.function_tolerance = ftol;
   if (!lifter_file.empty()) {
-    options.lifter = std::make_shared<const KeypointLifter>(KeypointLifter::Load(lifter_file));
+    options.lifter = std::make_shared<const KeypointLifter>(
+        KeypointLifter::Load(lifter_file == "auto" ? BenchAssets().lifter : lifter_file));
     options.lifter_use = lifter_use == "init" ? LifterUse::kInit : LifterUse::kStart;
     if (lifter_selection >= 0) options.lifter_selection_weight = lifter_selection;
     if (lifter_weights[0] >= 0) options.lifter_init_weight = lifter_weights[0];
