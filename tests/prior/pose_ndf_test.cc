@@ -78,6 +78,16 @@ PoseNdf AliveFrom(const PoseNdf& raw, uint64_t seed) {
   return PoseNdf(a, params);
 }
 PoseNdf Alive(const PoseNdfArchitecture& a, uint64_t seed) { return AliveFrom(PoseNdf::Random(a, seed), seed); }
+// As Alive, with the hidden distance layers' weights 4 times torch's initial ones (the
+// pre-activations then spread past the softplus bend, as in trained networks, and f varies more).
+PoseNdf AliveSpread(const PoseNdfArchitecture& a, uint64_t seed) {
+  std::vector<float> params = PoseNdf::Random(a, seed).parameters();
+  const std::vector<PoseNdfTensor> tensors = PoseNdfTensorLayout(a);
+  for (size_t t = 0; t + 2 < tensors.size(); ++t)
+    if (tensors[t].name.rfind("distance.", 0) == 0 && tensors[t].shape.size() == 2)
+      for (int64_t i = 0; i < tensors[t].size(); ++i) params[tensors[t].offset + i] *= 4.0f;
+  return AliveFrom(PoseNdf(a, params), seed);
+}
 
 // ---- Independent reference: the paper's network written out with plain loops, in double. ----
 double Act(const Activation& a, double x) {
@@ -407,13 +417,7 @@ TEST(PoseNdfTest, OneFloatPoseSkipsOffUnitsWithinFloatRounding) {
     // Softplus: hidden weights 4 times torch's initial ones, so that pre-activations spread past
     // the bend (|z| > 0.22) as in trained networks; at the initial scale few units are off. Relu
     // units are off (exactly zero) half the time at any scale.
-    std::vector<float> params = PoseNdf::Random(a, 31).parameters();
-    const std::vector<PoseNdfTensor> tensors = PoseNdfTensorLayout(a);
-    if (act.type == ActivationType::kSoftplus)
-      for (size_t t = 0; t + 2 < tensors.size(); ++t)
-        if (tensors[t].name.rfind("distance.", 0) == 0 && tensors[t].shape.size() == 2)
-          for (int64_t i = 0; i < tensors[t].size(); ++i) params[tensors[t].offset + i] *= 4.0f;
-    const PoseNdf net = AliveFrom(PoseNdf(a, params), 31);
+    const PoseNdf net = act.type == ActivationType::kSoftplus ? AliveSpread(a, 31) : Alive(a, 31);
     const int n = 12;
     const std::vector<double> q = RandomPoses(n, 21, 32);
     std::vector<double> f_batch(n), g_batch(n * 84);
@@ -444,51 +448,130 @@ TEST(PoseNdfTest, OneFloatPoseSkipsOffUnitsWithinFloatRounding) {
   }
 }
 
-// PoseNdfPrecision::kHalfWeights: the one-pose path on binary16 weights computes, to float
-// rounding, the network whose distance weights are those rounded to binary16 (evaluated here in
-// double), and stays within 1e-3 (1 + |f|) of the float network: each weight moves by at most
-// 2^-12 of itself, so each layer's sum by at most 2^-12 of the sum of its terms' magnitudes.
-TEST(PoseNdfTest, HalfWeightsAreTheNetworkWithRoundedWeights) {
-  const PoseNdf net = Alive(PoseNdfArchitecture::Official(), 41);
-  std::vector<float> rounded = net.parameters();
-  for (const PoseNdfTensor& t : PoseNdfTensorLayout(net.architecture()))
-    if (t.name.rfind("distance.", 0) == 0 && t.shape.size() == 2)
-      for (int64_t i = 0; i < t.size(); ++i)
-        rounded[t.offset + i] = static_cast<float>(Eigen::half(rounded[t.offset + i]));
-  const PoseNdf net16(net.architecture(), rounded);
-  const PoseNdfEvalOptions half{PoseNdfPrecision::kHalfWeights, PoseNdfIsa::kAuto};
-  const int n = 8;
-  const std::vector<double> q = RandomPoses(n, 21, 42);
-  double worst_f = 0, worst_g = 0;
-  for (int p = 0; p < n; ++p) {
-    std::vector<double> g(84), g16(84), g_float(84);
-    const double f = net.Evaluate(&q[84 * p], g.data(), half);
-    const double f_float = net.Evaluate(&q[84 * p], g_float.data(), kFloat);
-    const bool has_f16c = PoseNdfIsaName() != "generic";
-    const double f16 = has_f16c ? net16.Evaluate(&q[84 * p], g16.data(), kDouble) : f_float;
-    if (!has_f16c) g16 = g_float;
-    EXPECT_NEAR(f, f16, 2e-6 * (1 + std::abs(f16))) << "pose " << p;
-    EXPECT_NEAR(f, f_float, 1e-3 * (1 + std::abs(f_float))) << "pose " << p;
-    double gmax = 0;
-    for (double v : g16) gmax = std::max(gmax, std::abs(v));
-    ASSERT_GT(gmax, 0.0);
-    for (int i = 0; i < 84; ++i) {
-      EXPECT_NEAR(g[i], g16[i], 1e-4 * gmax) << "pose " << p << " input " << i;
-      EXPECT_NEAR(g[i], g_float[i], 1e-2 * gmax) << "pose " << p << " input " << i;
-      worst_g = std::max(worst_g, std::abs(g[i] - g_float[i]) / gmax);
+// ---- The low-precision modes (kHalfWeights, kInt8Weights). ----
+
+// `net` with its distance-net weights rounded as `precision` rounds them, written out here
+// independently: binary16 per weight, or per input j of a layer (a column of W [out, in]) the
+// scale s = max_o |W[o, j]| / 127 in float and W[o, j] <- s round(W[o, j] / s).
+PoseNdf RoundedAs(const PoseNdf& net, PoseNdfPrecision precision) {
+  std::vector<float> p = net.parameters();
+  for (const PoseNdfTensor& t : PoseNdfTensorLayout(net.architecture())) {
+    if (t.name.rfind("distance.", 0) != 0 || t.shape.size() != 2) continue;
+    const int out = t.shape[0], in = t.shape[1];
+    auto w = [&](int o, int j) -> float& { return p[t.offset + static_cast<int64_t>(o) * in + j]; };
+    for (int j = 0; j < in; ++j) {
+      double amax = 0;
+      for (int o = 0; o < out; ++o) amax = std::max(amax, std::abs(static_cast<double>(w(o, j))));
+      const float s = static_cast<float>(amax / 127);
+      for (int o = 0; o < out; ++o) {
+        if (precision == PoseNdfPrecision::kHalfWeights) w(o, j) = static_cast<float>(Eigen::half(w(o, j)));
+        if (precision == PoseNdfPrecision::kInt8Weights) w(o, j) = s > 0 ? s * std::nearbyint(w(o, j) / s) : 0.0f;
+      }
     }
-    worst_f = std::max(worst_f, std::abs(f - f_float) / (1 + std::abs(f_float)));
   }
-  std::printf("half weights against float: |df| / (1 + |f|) <= %.2g, |d grad| / max |grad| <= %.2g\n", worst_f,
-              worst_g);
-  // Batches and the generic kernel ignore the request: the float results exactly.
-  std::vector<double> fb(n), fh(n);
-  net.EvaluateBatch(n, q.data(), fb.data(), nullptr, kFloat);
-  net.EvaluateBatch(n, q.data(), fh.data(), nullptr, half);
-  for (int p = 0; p < n; ++p) EXPECT_EQ(fh[p], fb[p]);
-  const PoseNdfEvalOptions generic_half{PoseNdfPrecision::kHalfWeights, PoseNdfIsa::kGeneric};
-  EXPECT_EQ(net.Evaluate(q.data(), nullptr, generic_half),
-            net.Evaluate(q.data(), nullptr, {PoseNdfPrecision::kFloat, PoseNdfIsa::kGeneric}));
+  return PoseNdf(net.architecture(), p);
+}
+
+struct LowPrecision {
+  PoseNdfPrecision precision;
+  const char* name;
+  double f_bound;  // |f - f_float| <= f_bound (1 + |f_float|)
+  double g_bound;  // |df/dq - df/dq_float| <= g_bound max |df/dq|
+};
+// Half: each weight moves by at most 2^-12 of itself; int8: by at most max |row| / 254, about
+// 1/80 of a typical (uniform) weight. On this test's network the worst measured (printed) are
+// 1.9e-6 / 1.2e-3 (half) and 2.3e-5 / 2.1e-2 (int8); the bounds leave a factor of 2-4.
+const LowPrecision kLowPrecisions[] = {{PoseNdfPrecision::kHalfWeights, "half", 1e-5, 5e-3},
+                                       {PoseNdfPrecision::kInt8Weights, "int8", 1e-4, 5e-2}};
+
+// The one-pose path of each mode computes, to float rounding, the network with its weights
+// rounded (evaluated here in double), and stays within the mode's bound of the float network. A
+// batch gives what single calls give, exactly (it runs pose by pose); the generic kernel (a CPU
+// without F16C) ignores the request and gives the float results, exactly.
+TEST(PoseNdfTest, LowPrecisionIsTheNetworkWithRoundedWeights) {
+  const PoseNdf net = Alive(PoseNdfArchitecture::Official(), 41);
+  const bool has_f16c = PoseNdfIsaName() != "generic";
+  for (const LowPrecision& mode : kLowPrecisions) {
+    const PoseNdf rounded = RoundedAs(net, mode.precision);
+    const PoseNdfEvalOptions low{mode.precision, PoseNdfIsa::kAuto};
+    const int n = 8;
+    const std::vector<double> q = RandomPoses(n, 21, 42);
+    std::vector<double> f_single(n), g_single(n * 84);
+    double worst_f = 0, worst_g = 0;
+    for (int p = 0; p < n; ++p) {
+      std::vector<double> g(84), g_rounded(84), g_float(84);
+      const double f = net.Evaluate(&q[84 * p], g.data(), low);
+      const double f_float = net.Evaluate(&q[84 * p], g_float.data(), kFloat);
+      const double f_rounded = has_f16c ? rounded.Evaluate(&q[84 * p], g_rounded.data(), kDouble) : f_float;
+      if (!has_f16c) g_rounded = g_float;
+      f_single[p] = f;
+      std::copy(g.begin(), g.end(), g_single.begin() + 84 * p);
+      EXPECT_NEAR(f, f_rounded, 2e-6 * (1 + std::abs(f_rounded))) << mode.name << " pose " << p;
+      EXPECT_NEAR(f, f_float, mode.f_bound * (1 + std::abs(f_float))) << mode.name << " pose " << p;
+      double gmax = 0;
+      for (double v : g_rounded) gmax = std::max(gmax, std::abs(v));
+      ASSERT_GT(gmax, 0.0);
+      for (int i = 0; i < 84; ++i) {
+        EXPECT_NEAR(g[i], g_rounded[i], 1e-4 * gmax) << mode.name << " pose " << p << " input " << i;
+        EXPECT_NEAR(g[i], g_float[i], mode.g_bound * gmax) << mode.name << " pose " << p << " input " << i;
+        worst_g = std::max(worst_g, std::abs(g[i] - g_float[i]) / gmax);
+      }
+      worst_f = std::max(worst_f, std::abs(f - f_float) / (1 + std::abs(f_float)));
+    }
+    std::printf("%s weights against float: |df| / (1 + |f|) <= %.2g, |d grad| / max |grad| <= %.2g\n", mode.name,
+                worst_f, worst_g);
+    std::vector<double> fb(n), gb(n * 84);
+    net.EvaluateBatch(n, q.data(), fb.data(), gb.data(), low);
+    for (int p = 0; p < n; ++p) EXPECT_EQ(fb[p], f_single[p]) << mode.name << " pose " << p;
+    for (int i = 0; i < n * 84; ++i) EXPECT_EQ(gb[i], g_single[i]) << mode.name << " value " << i;
+    const PoseNdfEvalOptions generic{PoseNdfPrecision::kFloat, PoseNdfIsa::kGeneric};
+    const PoseNdfEvalOptions generic_low{mode.precision, PoseNdfIsa::kGeneric};
+    EXPECT_EQ(net.Evaluate(q.data(), nullptr, generic_low), net.Evaluate(q.data(), nullptr, generic)) << mode.name;
+    std::vector<double> fg(n), fg_low(n);
+    net.EvaluateBatch(n, q.data(), fg.data(), nullptr, generic);
+    net.EvaluateBatch(n, q.data(), fg_low.data(), nullptr, generic_low);
+    for (int p = 0; p < n; ++p) EXPECT_EQ(fg_low[p], fg[p]) << mode.name << " pose " << p;
+  }
+}
+
+// The gradient of each mode is the gradient of that mode's own value (what a fit sees): it
+// matches central differences of the mode's f to the float noise of those differences, and for
+// int8 (whose gradient moves by more than that noise) clearly better than the float gradient does
+// (measured: 0.8 % of max |grad| against 6-9 %).
+TEST(PoseNdfTest, LowPrecisionGradientIsTheGradientOfItsValue) {
+  if (PoseNdfIsaName() == "generic") GTEST_SKIP() << "no F16C: the low-precision modes run float";
+  const PoseNdf net = AliveSpread(PoseNdfArchitecture::Official(), 43);
+  for (const LowPrecision& mode : kLowPrecisions) {
+    const PoseNdfEvalOptions low{mode.precision, PoseNdfIsa::kAuto};
+    for (bool near_identity : {false, true}) {
+      const std::vector<double> q = RandomPoses(1, 21, 44, near_identity);
+      std::vector<double> g(84), g_float(84), x = q;
+      net.Evaluate(q.data(), g.data(), low);
+      net.Evaluate(q.data(), g_float.data(), kFloat);
+      double gmax = 0, err = 0, err_float = 0;
+      for (double v : g) gmax = std::max(gmax, std::abs(v));
+      ASSERT_GT(gmax, 0.0);
+      for (int i = 0; i < 84; ++i) {
+        // f is computed in float: its rounding over 2h is about 0.5 % of max |grad| at h = 3e-4
+        // (measured; 2 % at 1e-4), and larger steps cross the flip of a joint with w near 0.
+        const double h = 3e-4;
+        x[i] = q[i] + h;
+        const double fp = net.Evaluate(x.data(), nullptr, low);
+        x[i] = q[i] - h;
+        const double fm = net.Evaluate(x.data(), nullptr, low);
+        x[i] = q[i];
+        const double fd = (fp - fm) / (2 * h);
+        err = std::max(err, std::abs(fd - g[i]));
+        err_float = std::max(err_float, std::abs(fd - g_float[i]));
+      }
+      std::printf("%s%s: |central difference - grad| / max |grad| %.2g (the float gradient: %.2g)\n", mode.name,
+                  near_identity ? ", near identity" : "", err / gmax, err_float / gmax);
+      EXPECT_LT(err, 2e-2 * gmax) << mode.name;
+      if (mode.precision == PoseNdfPrecision::kInt8Weights) {
+        EXPECT_LT(err, 0.5 * err_float) << mode.name;
+      }
+    }
+  }
 }
 
 TEST(PoseNdfTest, DifferentJointSetsAndLayerSizes) {

@@ -41,11 +41,12 @@ const PoseNdf& Net(int which) {
 const char* kArchNames[3] = {"official_1.37M", "small_0.20M", "tiny_0.045M"};
 const PoseNdfIsa kIsas[3] = {PoseNdfIsa::kGeneric, PoseNdfIsa::kAvx2, PoseNdfIsa::kAvx512};
 
-const PoseNdfPrecision kPrecisions[3] = {PoseNdfPrecision::kFloat, PoseNdfPrecision::kDouble,
-                                         PoseNdfPrecision::kHalfWeights};
-const char* kPrecisionNames[3] = {" float", " double", " half-weights"};
+const PoseNdfPrecision kPrecisions[4] = {PoseNdfPrecision::kFloat, PoseNdfPrecision::kDouble,
+                                         PoseNdfPrecision::kHalfWeights, PoseNdfPrecision::kInt8Weights};
+const char* kPrecisionNames[4] = {" float", " double", " half-weights", " int8-weights"};
 
-// Args: architecture, isa index, batch size, precision (0 float, 1 double, 2 half weights).
+// Args: architecture, isa index, batch size, precision (0 float, 1 double, 2 half weights,
+// 3 int8 weights).
 void BM_ValueAndGradient(benchmark::State& state) {
   const PoseNdf& net = Net(static_cast<int>(state.range(0)));
   const PoseNdfIsa isa = kIsas[state.range(1)];
@@ -75,10 +76,11 @@ void Args(benchmark::internal::Benchmark* b) {
       for (int n : {1, 16, 64, 256, 512}) b->Args({arch, isa, n, 0});
   b->Args({0, 2, 1, 1});
   b->Args({0, 2, 512, 1});
-  for (int arch : {0, 1}) {
-    b->Args({arch, 1, 1, 2});
-    b->Args({arch, 2, 1, 2});
-  }
+  for (int arch : {0, 1})
+    for (int precision : {2, 3}) {
+      b->Args({arch, 1, 1, precision});
+      b->Args({arch, 2, 1, precision});
+    }
 }
 BENCHMARK(BM_ValueAndGradient)->Apply(Args)->Unit(benchmark::kMicrosecond)->MinTime(0.3);
 

@@ -207,8 +207,8 @@ std::vector<PoseNdfTensor> PoseNdfTensorLayout(const PoseNdfArchitecture& a) {
 
 namespace {
 
-using FloatKernel = void (*)(const internal::NdfNet&, const float*, const float*, const uint16_t*, int, const float*,
-                            float*, float*, float*);
+using FloatKernel = void (*)(const internal::NdfNet&, const float*, const internal::NdfOnePoseWeights*, int,
+                            const float*, float*, float*, float*);
 using DoubleKernel = void (*)(const internal::NdfNet&, const double*, int, const double*, double*, double*, double*);
 
 PoseNdfIsa BestIsa() {
@@ -331,10 +331,13 @@ struct PoseNdf::Layers {
   std::vector<internal::NdfLayer> encoder;
   std::vector<internal::NdfLayer> distance;
   internal::NdfNet net;  // points into this struct (shared by copies of a PoseNdf)
-  // The distance layers' weights transposed (NdfLayer::weight_in_major), for one float pose, and
-  // the same as binary16 bits (PoseNdfPrecision::kHalfWeights; null if a weight is out of its range).
+  // The distance layers' weights transposed (NdfLayer::weight_in_major), for one float pose, the
+  // same as binary16 bits (PoseNdfPrecision::kHalfWeights; null if a weight is out of its range),
+  // and as int8 with one scale per row (kInt8Weights; NdfLayer::input_in_major).
   std::unique_ptr<HugePageArray<float>> in_major;
   std::unique_ptr<HugePageArray<uint16_t>> in_major_half;
+  std::unique_ptr<HugePageArray<int8_t>> in_major_i8;
+  std::vector<float> in_major_i8_scale;
 };
 
 namespace {
@@ -381,10 +384,12 @@ PoseNdf::PoseNdf(PoseNdfArchitecture architecture, std::vector<float> parameters
   for (int j = 0; j < architecture_.num_joints(); ++j)
     for (int l = 0; l < M; ++l) next(&layers->encoder);
   for (int l = 0; l < L; ++l) next(&layers->distance);
-  int64_t in_major_size = 0;
+  int64_t in_major_size = 0, in_major_rows = 0;
   for (internal::NdfLayer& layer : layers->distance) {
     layer.weight_in_major = in_major_size;
+    layer.input_in_major = in_major_rows;
     in_major_size += static_cast<int64_t>(layer.in) * layer.out;
+    in_major_rows += layer.in;
   }
   layers->in_major = std::make_unique<HugePageArray<float>>(static_cast<size_t>(in_major_size));
   for (const internal::NdfLayer& layer : layers->distance) {
@@ -400,6 +405,22 @@ PoseNdf::PoseNdf(PoseNdfArchitecture architecture, std::vector<float> parameters
     layers->in_major_half = std::make_unique<HugePageArray<uint16_t>>(static_cast<size_t>(in_major_size));
     for (int64_t i = 0; i < in_major_size; ++i) layers->in_major_half->data()[i] = Eigen::half(wt[i]).x;
   }
+  // Each row j of W^T (m weights) as scale_j * q with q = round(w / scale_j) in -127..127,
+  // scale_j = max |row| / 127 (0 for a zero row).
+  layers->in_major_i8 = std::make_unique<HugePageArray<int8_t>>(static_cast<size_t>(in_major_size));
+  layers->in_major_i8_scale.resize(static_cast<size_t>(in_major_rows));
+  for (const internal::NdfLayer& layer : layers->distance)
+    for (int j = 0; j < layer.in; ++j) {
+      const int64_t at = layer.weight_in_major + static_cast<int64_t>(j) * layer.out;
+      float amax = 0.0f;
+      for (int o = 0; o < layer.out; ++o) amax = std::max(amax, std::abs(wt[at + o]));
+      const float scale = static_cast<float>(amax / 127.0);
+      layers->in_major_i8_scale[layer.input_in_major + j] = scale;
+      for (int o = 0; o < layer.out; ++o) {
+        const double q = scale > 0 ? std::nearbyint(wt[at + o] / static_cast<double>(scale)) : 0.0;
+        layers->in_major_i8->data()[at + o] = static_cast<int8_t>(std::clamp(q, -127.0, 127.0));
+      }
+    }
   internal::NdfNet& net = layers->net;
   net.num_joints = architecture_.num_joints();
   net.parents = layers->parents.data();
@@ -462,7 +483,20 @@ void PoseNdf::EvaluateBatch(int n, const double* quats, double* f, double* grad,
   static thread_local PoseNdfWorkspace thread_workspace;
   PoseNdfWorkspace& ws = workspace != nullptr ? *workspace : thread_workspace;
   const internal::NdfNet& net = layers_->net;
-  const int chunk = std::min(n, kMaxChunk);
+  // The one-pose path: the only one for n == 1, and pose by pose in the low-precision modes (they
+  // need F16C: not on the generic kernel).
+  internal::NdfOnePoseWeights one_pose;
+  one_pose.f32 = layers_->in_major->data();
+  if (Resolve(options.isa) != PoseNdfIsa::kGeneric) {
+    if (options.precision == PoseNdfPrecision::kHalfWeights && layers_->in_major_half != nullptr)
+      one_pose.f16 = layers_->in_major_half->data();
+    if (options.precision == PoseNdfPrecision::kInt8Weights) {
+      one_pose.i8 = layers_->in_major_i8->data();
+      one_pose.i8_scale = layers_->in_major_i8_scale.data();
+    }
+  }
+  const bool pose_by_pose = one_pose.f16 != nullptr || one_pose.i8 != nullptr;
+  const int chunk = pose_by_pose ? 1 : std::min(n, kMaxChunk);
   const int64_t work_size = internal::NdfWorkspaceSize(net, chunk);
   if (options.precision == PoseNdfPrecision::kDouble) {
     double* work = Reserve(&ws.d_, work_size);
@@ -485,10 +519,6 @@ void PoseNdf::EvaluateBatch(int n, const double* quats, double* f, double* grad,
   float* fv = g + static_cast<int64_t>(chunk) * D;
   double* scale = Reserve(&ws.d_, static_cast<int64_t>(chunk) * J);
   const FloatKernel kernel = FloatKernelFor(options.isa);
-  const uint16_t* half = options.precision == PoseNdfPrecision::kHalfWeights && n == 1 &&
-                                 Resolve(options.isa) != PoseNdfIsa::kGeneric && layers_->in_major_half != nullptr
-                             ? layers_->in_major_half->data()
-                             : nullptr;
   for (int p0 = 0; p0 < n; p0 += chunk) {
     const int m = std::min(chunk, n - p0);
     const double* src = quats + static_cast<int64_t>(p0) * D;
@@ -498,7 +528,7 @@ void PoseNdf::EvaluateBatch(int n, const double* quats, double* f, double* grad,
       for (int e = 0; e < 4; ++e) q[4 * j + e] = static_cast<float>(c * s[e]);
       scale[j] = c;
     }
-    kernel(net, parameters_.data(), layers_->in_major->data(), half, m, q, fv, grad != nullptr ? g : nullptr, buffer);
+    kernel(net, parameters_.data(), &one_pose, m, q, fv, grad != nullptr ? g : nullptr, buffer);
     for (int p = 0; p < m; ++p) f[p0 + p] = fv[p];
     if (grad != nullptr) {
       double* dst = grad + static_cast<int64_t>(p0) * D;

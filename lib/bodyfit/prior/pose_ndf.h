@@ -93,13 +93,22 @@ struct PoseNdfTensor {
 };
 std::vector<PoseNdfTensor> PoseNdfTensorLayout(const PoseNdfArchitecture& architecture);
 
-// Arithmetic of f and its gradient. kFloat (the default) is the fast path, what a fit uses;
-// kDouble evaluates the same float32 weights in double (tests, reference values). kHalfWeights:
-// as kFloat, but one pose at a time reads the distance net's weights rounded to IEEE binary16
-// (half the bytes: a single pose of the official size is bound by reading its 5.5 MB of weights
-// twice); f and df/dq then move by about 1e-4 relative (the rounding of the weights, 2^-12,
-// not of the arithmetic). Batches (n > 1) and CPUs without F16C (the generic kernel) run kFloat.
-enum class PoseNdfPrecision { kFloat, kDouble, kHalfWeights };
+// Arithmetic of f and its gradient. kFloat (the default) is the fast path for batches;
+// kDouble evaluates the same float32 weights in double (tests, reference values). The two
+// low-precision modes evaluate, in float, the network whose distance-net weights are rounded, so
+// that f and df/dq are the value and the exact gradient of that one network, for one pose or n:
+// they read fewer bytes on the one-pose path (one pose of the official size is bound by reading
+// its weights twice, forward and backward), and a batch runs pose by pose on that path (slower
+// per pose than kFloat's matrix products: ask for kFloat for batches).
+//   kHalfWeights: weights rounded to IEEE binary16 (half the bytes; each weight moves by at most
+//     2^-12 of itself). f moves by about 1e-4 relative.
+//   kInt8Weights: the weights of each input of a layer (a row of W^T) as int8 times one float
+//     scale, max |row| / 127 (a quarter of the bytes, 1.4 MB for the official size; each weight
+//     moves by at most max |row| / 254). README "The pose prior: Pose-NDF" has the measured error.
+// Both need F16C and FMA (the AVX2 and AVX-512 kernels); on the generic kernel (a CPU without
+// them, or PoseNdfIsa::kGeneric) they run kFloat, as does kHalfWeights for a network with a
+// weight beyond binary16's range.
+enum class PoseNdfPrecision { kFloat, kDouble, kHalfWeights, kInt8Weights };
 // Instruction set of the float and double kernels. kAuto picks the best one this CPU has; a forced
 // one that the CPU or the build lacks falls back to kGeneric (see PoseNdfIsaName()).
 enum class PoseNdfIsa { kAuto, kGeneric, kAvx2, kAvx512 };

@@ -12,13 +12,25 @@ namespace bodyfit::internal {
 
 // A Linear layer: W [out, in] row-major at params + weight, b [out] at params + bias. Distance
 // layers also have W^T ([in, out] row-major: the weights of one input contiguous) at
-// in_major + weight_in_major, for the one-pose float path (see EvaluateFloat).
+// in_major + weight_in_major, for the one-pose float path (see EvaluateFloat), and one scale per
+// row of W^T (per input) at NdfOnePoseWeights::i8_scale + input_in_major.
 struct NdfLayer {
   int in = 0;
   int out = 0;
   int64_t weight = 0;
   int64_t bias = 0;
   int64_t weight_in_major = -1;
+  int64_t input_in_major = -1;
+};
+
+// The distance layers' W^T that the one-pose path reads (offsets NdfLayer::weight_in_major):
+// f32 always; f16 (IEEE binary16 bits) or i8 with i8_scale (W^T[j, o] = i8_scale[j] * i8[j, o])
+// instead when set (PoseNdfPrecision::kHalfWeights, kInt8Weights; AVX2 and AVX-512 kernels only).
+struct NdfOnePoseWeights {
+  const float* f32 = nullptr;
+  const uint16_t* f16 = nullptr;
+  const int8_t* i8 = nullptr;
+  const float* i8_scale = nullptr;
 };
 
 // An input of a layer is skipped by the one-pose path when its activation and the activation's
@@ -105,16 +117,15 @@ static inline int64_t NdfWorkspaceSize(const NdfNet& net, int n) { return NdfLay
 
 // f (n values) and, if grad != nullptr, df/dq (n x 4J) for n poses `quats` (n x 4J row-major,
 // (w, x, y, z) per joint, any sign and norm). `work` has NdfWorkspaceSize(net, n) elements.
-// EvaluateFloat with n == 1 and `in_major` (the distance layers' W^T) runs the distance net as
-// sums over the inputs that are not skipped (kNdfSkipBelow), reading each layer's weights once
-// per pass for those inputs only; with `in_major_half` too (the same W^T as IEEE binary16 bits,
-// AVX2 and AVX-512 kernels only: F16C converts them), from those, half the bytes. Otherwise
-// (and always in double) as matrix products.
+// EvaluateFloat with n == 1 and `one_pose` runs the distance net as sums over the inputs that are
+// not skipped (kNdfSkipBelow), reading each layer's W^T once per pass for those inputs only: from
+// one_pose->f32, or from f16 (half the bytes; F16C converts them) or i8 (a quarter; each row's
+// scale is folded into its input in the forward pass and into its sum in the backward pass) where
+// set. Otherwise (and always in double) as matrix products.
 #define BODYFIT_NDF_DECLARE_KERNELS(ns)                                                                 \
   namespace ns {                                                                                        \
-  void EvaluateFloat(const NdfNet& net, const float* params, const float* in_major,                    \
-                     const uint16_t* in_major_half, int n, const float* quats, float* f, float* grad,    \
-                     float* work);                                                                      \
+  void EvaluateFloat(const NdfNet& net, const float* params, const NdfOnePoseWeights* one_pose, int n,  \
+                     const float* quats, float* f, float* grad, float* work);                           \
   void EvaluateDouble(const NdfNet& net, const double* params, int n, const double* quats, double* f,   \
                       double* grad, double* work);                                                      \
   }

@@ -159,14 +159,20 @@ void LinearActiveBackward(const S* in_major, const NdfLayer& layer, const S* dz,
 }
 
 #if defined(BODYFIT_NDF_HALF)
-// The same two sums by whole SIMD packets (plus a scalar tail), with W^T as float or as binary16
-// (converted by F16C, accumulated in float). While four half rows are summed, the next four are
-// prefetched: one pose has too little work per byte to hide the latency of L3 otherwise.
+// The same two sums by whole SIMD packets (plus a scalar tail), with W^T as float, as binary16
+// (converted by F16C) or as int8 with one scale per row (sign-extended and converted; the scale
+// multiplies the row's input in the forward pass and the row's sum in the backward pass, so the
+// sums are those of the network whose weights are scale * int8), accumulated in float. While four
+// narrow rows are summed, the next four are prefetched: one pose has too little work per byte to
+// hide the latency of L3 otherwise.
 #if defined(__AVX512F__)
 constexpr int kLanes = 16;
 using Packet = __m512;
 Packet LoadWeights(const uint16_t* p) {
   return _mm512_cvtph_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
+}
+Packet LoadWeights(const int8_t* p) {
+  return _mm512_cvtepi32_ps(_mm512_cvtepi8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))));
 }
 Packet LoadWeights(const float* p) { return _mm512_loadu_ps(p); }
 void StoreFloats(float* p, Packet v) { _mm512_storeu_ps(p, v); }
@@ -178,6 +184,9 @@ float Sum(Packet v) { return _mm512_reduce_add_ps(v); }
 constexpr int kLanes = 8;
 using Packet = __m256;
 Packet LoadWeights(const uint16_t* p) { return _mm256_cvtph_ps(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))); }
+Packet LoadWeights(const int8_t* p) {
+  return _mm256_cvtepi32_ps(_mm256_cvtepi8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p))));
+}
 Packet LoadWeights(const float* p) { return _mm256_loadu_ps(p); }
 void StoreFloats(float* p, Packet v) { _mm256_storeu_ps(p, v); }
 Packet Broadcast(float v) { return _mm256_set1_ps(v); }
@@ -190,32 +199,45 @@ float Sum(Packet v) {
 }
 #endif
 float WeightToFloat(uint16_t h) { return _cvtsh_ss(h); }
+float WeightToFloat(int8_t w) { return static_cast<float>(w); }
 float WeightToFloat(float w) { return w; }
 Packet LoadFloats(const float* p) { return LoadWeights(p); }
 
-// Prefetches line `o` of a row of the next group. Half rows only: measured on Zen 5, it took the
+// Prefetches line `o` of a row of the next group. Narrow rows only: measured on Zen 5, it took the
 // official single pose from about 111 to 100 us with half weights, and made float (4 KB rows,
 // which the hardware prefetcher follows within their page) slower, 158 -> 175 us.
 template <typename Wt>
 void PrefetchLine(const Wt* row, int o, int m) {
-  if constexpr (sizeof(Wt) == sizeof(uint16_t)) {
+  if constexpr (sizeof(Wt) < sizeof(float)) {
     if (row != nullptr && o < m) _mm_prefetch(reinterpret_cast<const char*>(row + o), _MM_HINT_T0);
   }
 }
 
+// The factor of row j: 1 except for int8 rows (`scale` then has one value per row of the layer).
 template <typename Wt>
-void ForwardSimd(const float* params, const Wt* in_major, const NdfLayer& layer, const float* x, const float* active,
-                 int num_active, float* z) {
+float RowScale(const float* scale, int j) {
+  if constexpr (sizeof(Wt) == 1) return scale[j];
+  return 1.0f;
+}
+
+template <typename Wt>
+void ForwardSimd(const float* params, const Wt* in_major, const float* scale, const NdfLayer& layer, const float* x,
+                 const float* active, int num_active, float* z) {
   const int m = layer.out, whole = m / kLanes * kLanes, line = 64 / static_cast<int>(sizeof(Wt));
   const Wt* wt = in_major + layer.weight_in_major;
   auto row = [&](int i) { return i < num_active ? wt + static_cast<int64_t>(active[i]) * m : nullptr; };
+  auto x_at = [&](int i) {
+    const int j = static_cast<int>(active[i]);
+    return x[j] * RowScale<Wt>(scale, j);
+  };
   for (int o = 0; o < m; ++o) z[o] = params[layer.bias + o];
   int i = 0;
   for (; i + 4 <= num_active; i += 4) {
     const Wt* r[4] = {row(i), row(i + 1), row(i + 2), row(i + 3)};
     const Wt* next[4] = {row(i + 4), row(i + 5), row(i + 6), row(i + 7)};
+    const float xs[4] = {x_at(i), x_at(i + 1), x_at(i + 2), x_at(i + 3)};
     Packet a[4];
-    for (int t = 0; t < 4; ++t) a[t] = Broadcast(x[static_cast<int>(active[i + t])]);
+    for (int t = 0; t < 4; ++t) a[t] = Broadcast(xs[t]);
     for (int o = 0; o < whole; o += kLanes) {
       if (o % line == 0)
         for (int t = 0; t < 4; ++t) PrefetchLine(next[t], o, m);
@@ -224,10 +246,10 @@ void ForwardSimd(const float* params, const Wt* in_major, const NdfLayer& layer,
       StoreFloats(z + o, LoadFloats(z + o) + (p01 + p23));
     }
     for (int o = whole; o < m; ++o)
-      for (int t = 0; t < 4; ++t) z[o] += x[static_cast<int>(active[i + t])] * WeightToFloat(r[t][o]);
+      for (int t = 0; t < 4; ++t) z[o] += xs[t] * WeightToFloat(r[t][o]);
   }
   for (; i < num_active; ++i) {
-    const float xj = x[static_cast<int>(active[i])];
+    const float xj = x_at(i);
     const Wt* r = row(i);
     for (int o = 0; o < whole; o += kLanes)
       StoreFloats(z + o, Fma(Broadcast(xj), LoadWeights(r + o), LoadFloats(z + o)));
@@ -235,28 +257,37 @@ void ForwardSimd(const float* params, const Wt* in_major, const NdfLayer& layer,
   }
 }
 
+// G rows at a time, each with its own accumulator: 8 for narrow rows (measured on Zen 5: 3-4 %
+// faster than 4 with int8 weights, where the conversions leave the FMAs' latency exposed).
 template <typename Wt>
-void BackwardSimd(const Wt* in_major, const NdfLayer& layer, const float* dz, const float* active, int num_active,
-                  float* dx) {
+void BackwardSimd(const Wt* in_major, const float* scale, const NdfLayer& layer, const float* dz, const float* active,
+                  int num_active, float* dx) {
   const int m = layer.out, whole = m / kLanes * kLanes, line = 64 / static_cast<int>(sizeof(Wt));
+  constexpr int G = sizeof(Wt) < sizeof(float) ? 8 : 4;
   const Wt* wt = in_major + layer.weight_in_major;
   auto row = [&](int i) { return i >= 0 ? wt + static_cast<int64_t>(active[i]) * m : nullptr; };
   for (int j = 0; j < layer.in; ++j) dx[j] = 0.0f;
   int i = num_active - 1;
-  for (; i >= 3; i -= 4) {  // reverse order, as LinearActiveBackward
-    const Wt* r[4] = {row(i), row(i - 1), row(i - 2), row(i - 3)};
-    const Wt* next[4] = {row(i - 4), row(i - 5), row(i - 6), row(i - 7)};
-    Packet acc[4] = {Zero(), Zero(), Zero(), Zero()};
+  for (; i >= G - 1; i -= G) {  // reverse order, as LinearActiveBackward
+    const Wt* r[G];
+    const Wt* next[G];
+    Packet acc[G];
+    for (int t = 0; t < G; ++t) {
+      r[t] = row(i - t);
+      next[t] = row(i - G - t);
+      acc[t] = Zero();
+    }
     for (int o = 0; o < whole; o += kLanes) {
       if (o % line == 0)
-        for (int t = 0; t < 4; ++t) PrefetchLine(next[t], o, m);
+        for (int t = 0; t < G; ++t) PrefetchLine(next[t], o, m);
       const Packet g = LoadFloats(dz + o);
-      for (int t = 0; t < 4; ++t) acc[t] = Fma(LoadWeights(r[t] + o), g, acc[t]);
+      for (int t = 0; t < G; ++t) acc[t] = Fma(LoadWeights(r[t] + o), g, acc[t]);
     }
-    for (int t = 0; t < 4; ++t) {
+    for (int t = 0; t < G; ++t) {
       float sum = Sum(acc[t]);
       for (int o = whole; o < m; ++o) sum += WeightToFloat(r[t][o]) * dz[o];
-      dx[static_cast<int>(active[i - t])] = sum;
+      const int j = static_cast<int>(active[i - t]);
+      dx[j] = sum * RowScale<Wt>(scale, j);
     }
   }
   for (; i >= 0; --i) {
@@ -265,39 +296,48 @@ void BackwardSimd(const Wt* in_major, const NdfLayer& layer, const float* dz, co
     for (int o = 0; o < whole; o += kLanes) acc = Fma(LoadWeights(r + o), LoadFloats(dz + o), acc);
     float sum = Sum(acc);
     for (int o = whole; o < m; ++o) sum += WeightToFloat(r[o]) * dz[o];
-    dx[static_cast<int>(active[i])] = sum;
+    const int j = static_cast<int>(active[i]);
+    dx[j] = sum * RowScale<Wt>(scale, j);
   }
 }
 #endif
 
-// The one-pose sums: by SIMD packets with float or half weights where the kernel has F16C and
-// FMA, else (the generic kernel, and double) through Eigen with float weights.
+// The one-pose sums (float only: the double kernel has no one-pose weights): by SIMD packets with
+// float, half or int8 weights where the kernel has F16C and FMA, else (the generic kernel) through
+// Eigen with float weights.
 template <typename S>
-void ForwardActive(const S* params, const S* in_major, const uint16_t* in_major_half, const NdfLayer& layer,
-                   const S* x, const S* active, int num_active, S* z) {
-#if defined(BODYFIT_NDF_HALF)
+void ForwardActive(const S* params, const NdfOnePoseWeights& w, const NdfLayer& layer, const S* x, const S* active,
+                   int num_active, S* z) {
   if constexpr (sizeof(S) == sizeof(float)) {
-    if (in_major_half != nullptr) return ForwardSimd(params, in_major_half, layer, x, active, num_active, z);
-    return ForwardSimd(params, in_major, layer, x, active, num_active, z);
-  }
+#if defined(BODYFIT_NDF_HALF)
+    const float* scale = w.i8_scale != nullptr ? w.i8_scale + layer.input_in_major : nullptr;
+    if (w.i8 != nullptr) return ForwardSimd(params, w.i8, scale, layer, x, active, num_active, z);
+    if (w.f16 != nullptr) return ForwardSimd(params, w.f16, scale, layer, x, active, num_active, z);
+    return ForwardSimd(params, w.f32, scale, layer, x, active, num_active, z);
+#else
+    LinearActive(params, w.f32, layer, x, active, num_active, z);
 #endif
-  LinearActive(params, in_major, layer, x, active, num_active, z);
+  }
 }
 template <typename S>
-void BackwardActive(const S* in_major, const uint16_t* in_major_half, const NdfLayer& layer, const S* dz,
-                    const S* active, int num_active, S* dx) {
-#if defined(BODYFIT_NDF_HALF)
+void BackwardActive(const NdfOnePoseWeights& w, const NdfLayer& layer, const S* dz, const S* active, int num_active,
+                    S* dx) {
   if constexpr (sizeof(S) == sizeof(float)) {
-    if (in_major_half != nullptr) return BackwardSimd(in_major_half, layer, dz, active, num_active, dx);
-    return BackwardSimd(in_major, layer, dz, active, num_active, dx);
-  }
+#if defined(BODYFIT_NDF_HALF)
+    const float* scale = w.i8_scale != nullptr ? w.i8_scale + layer.input_in_major : nullptr;
+    if (w.i8 != nullptr) return BackwardSimd(w.i8, scale, layer, dz, active, num_active, dx);
+    if (w.f16 != nullptr) return BackwardSimd(w.f16, scale, layer, dz, active, num_active, dx);
+    return BackwardSimd(w.f32, scale, layer, dz, active, num_active, dx);
+#else
+    LinearActiveBackward(w.f32, layer, dz, active, num_active, dx);
 #endif
-  LinearActiveBackward(in_major, layer, dz, active, num_active, dx);
+  }
 }
 
+// `one_pose`: null, or (float only) the weights of the one-pose path.
 template <typename S>
-void Evaluate(const NdfNet& net, const S* params, const S* in_major, const uint16_t* in_major_half, int n,
-              const S* quats, S* f, S* grad, S* work) {
+void Evaluate(const NdfNet& net, const S* params, const NdfOnePoseWeights* one_pose, int n, const S* quats, S* f,
+              S* grad, S* work) {
   const NdfWorkspaceLayout w = NdfLayout(net, n);
   const int J = net.num_joints, k = net.encoder[net.num_encoder_layers - 1].out, D = 4 * J;
   const int L = net.num_distance_layers, M = net.num_encoder_layers;
@@ -358,7 +398,7 @@ void Evaluate(const NdfNet& net, const S* params, const S* in_major, const uint1
 
   // Distance net. One pose with in-major weights: only the active inputs of each layer (their
   // indices, per layer, kept for the backward pass).
-  const bool sparse = n == 1 && in_major != nullptr;
+  const bool sparse = n == 1 && one_pose != nullptr;
   auto active_of = [&](int l) {
     S* a = base + w.active;
     for (int i = 0; i < l; ++i) a += net.distance[i].in;
@@ -377,8 +417,7 @@ void Evaluate(const NdfNet& net, const S* params, const S* in_major, const uint1
       if (sparse) {
         const S* xd = l == 0 ? base + w.feat_d : dist_d(l - 1);
         num_active[l] = S(SelectActive(x, xd, net.distance[l].in, active_of(l)));
-        ForwardActive(params, in_major, in_major_half, net.distance[l], x, active_of(l),
-                      static_cast<int>(num_active[l]), z);
+        ForwardActive(params, *one_pose, net.distance[l], x, active_of(l), static_cast<int>(num_active[l]), z);
       } else {
         Linear(params, net.distance[l], x, n, z);
       }
@@ -397,7 +436,7 @@ void Evaluate(const NdfNet& net, const S* params, const S* in_major, const uint1
     for (int l = L - 1; l >= 0; --l) {
       S* dx = l > 0 ? (dz == buf0 ? buf1 : buf0) : gfeat;
       if (sparse)
-        BackwardActive(in_major, in_major_half, net.distance[l], dz, active_of(l), static_cast<int>(num_active[l]), dx);
+        BackwardActive(*one_pose, net.distance[l], dz, active_of(l), static_cast<int>(num_active[l]), dx);
       else
         LinearBackward(params, net.distance[l], dz, n, dx);
       if (l > 0) {
@@ -448,14 +487,14 @@ void Evaluate(const NdfNet& net, const S* params, const S* in_major, const uint1
 
 }  // namespace
 
-void EvaluateFloat(const NdfNet& net, const float* params, const float* in_major, const uint16_t* in_major_half, int n,
+void EvaluateFloat(const NdfNet& net, const float* params, const NdfOnePoseWeights* one_pose, int n,
                    const float* quats, float* f, float* grad, float* work) {
-  Evaluate<float>(net, params, in_major, in_major_half, n, quats, f, grad, work);
+  Evaluate<float>(net, params, one_pose, n, quats, f, grad, work);
 }
 
 void EvaluateDouble(const NdfNet& net, const double* params, int n, const double* quats, double* f, double* grad,
                     double* work) {
-  Evaluate<double>(net, params, nullptr, nullptr, n, quats, f, grad, work);
+  Evaluate<double>(net, params, nullptr, n, quats, f, grad, work);
 }
 
 }  // namespace bodyfit::internal::BODYFIT_NDF_NS
