@@ -125,7 +125,7 @@ TEST(PoseNdfPriorTest, AddsTheNetworkTermAndL2OnUnseenJoints) {
   problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
   std::vector<double> q(84);
   NdfInputFromBodyQuaternions(net->architecture(), BodyPoseToQuaternions(pose.data()), q.data());
-  const double f = net->Evaluate(q.data(), nullptr);
+  const double f = net->Evaluate(q.data(), nullptr, prior.options().eval);  // half weights by default
   EXPECT_NEAR(2 * cost, 16 * 4.0 * f * f + 4.0 * 6 * 0.01, 1e-5 * (1 + 2 * cost));
 
   PoseNdfPriorOptions no_l2 = PoseNdfPriorOptions::DistanceForm();

@@ -14,6 +14,8 @@
 #include <thread>
 
 #include "bodyfit/core/error.h"
+#include "bodyfit/prior/pose_ndf_io.h"
+#include "bodyfit/prior/pose_projection.h"
 
 namespace bodyfit {
 namespace {
@@ -569,6 +571,83 @@ TEST(PoseNdfTest, LowPrecisionGradientIsTheGradientOfItsValue) {
       EXPECT_LT(err, 2e-2 * gmax) << mode.name;
       if (mode.precision == PoseNdfPrecision::kInt8Weights) {
         EXPECT_LT(err, 0.5 * err_float) << mode.name;
+      }
+    }
+  }
+}
+
+// What the modes change on the shipped network (assets/prior/posendf_default.bpn) and on an
+// official-size random one (AliveSpread: f varies), on random poses (uniform rotations) and near
+// the manifold (those poses after 10 float projection steps), and how far apart 10 projection
+// steps in the mode and in float end (the fit's projection residual points there), with double
+// against float beside them (float's own rounding: the noise a mode is compared with). Printed
+// for the README ("The pose prior: Pose-NDF"); the bounds are the worst measured times about two.
+TEST(PoseNdfTest, LowPrecisionOnTheShippedAndAnOfficialSizeNetwork) {
+  if (PoseNdfIsaName() == "generic") GTEST_SKIP() << "no F16C: the low-precision modes run float";
+  struct Bounds {
+    double f, g, angle_deg;  // |df| / (1 + |f|), |d grad| / max |grad|, end of the projection
+  };
+  struct Net {
+    const char* name;
+    PoseNdf net;
+    Bounds bounds[3];  // double, half, int8 against float
+  };
+  const Net nets[] = {
+      {"shipped",
+       ReadPoseNdf(BODYFIT_ASSETS_DIR "/prior/posendf_default.bpn"),
+       {{1e-6, 1e-3, 10}, {3e-4, 0.1, 20}, {3e-3, 1.5, 35}}},
+      {"official-size", AliveSpread(PoseNdfArchitecture::Official(), 1), {{2e-6, 3e-4, 0.01}, {2e-3, 0.2, 2}, {4e-2, 8, 25}}}};
+  const char* names[3] = {"double", "half", "int8"};
+  const PoseNdfPrecision precisions[3] = {PoseNdfPrecision::kDouble, PoseNdfPrecision::kHalfWeights,
+                                          PoseNdfPrecision::kInt8Weights};
+  for (const Net& n : nets) {
+    const int count = 64, D = n.net.input_size();
+    const std::vector<double> random = RandomNdfInputs(n.net.architecture(), count, 51, 0.0);
+    std::vector<double> near = random;
+    ProjectionOptions project;
+    project.max_steps = 10;
+    ProjectPoses(n.net, count, near.data(), project);
+    for (int kind = 0; kind < 2; ++kind) {
+      const std::vector<double>& poses = kind == 0 ? random : near;
+      ProjectionOptions steps;
+      steps.max_steps = 10;
+      steps.tolerance = 0;  // all 10 steps
+      std::vector<double> target_float = poses;
+      ProjectPoses(n.net, count, target_float.data(), steps);
+      double f_sum = 0;
+      for (int p = 0; p < count; ++p) f_sum += n.net.Evaluate(&poses[static_cast<int64_t>(p) * D], nullptr, kFloat);
+      for (int m = 0; m < 3; ++m) {
+        const PoseNdfEvalOptions mode{precisions[m], PoseNdfIsa::kAuto};
+        double worst_f = 0, worst_g = 0, worst_angle = 0;
+        std::vector<double> target = poses;
+        steps.eval = mode;
+        ProjectPoses(n.net, count, target.data(), steps);
+        for (int p = 0; p < count; ++p) {
+          std::vector<double> g(D), g_float(D);
+          const double* q = &poses[static_cast<int64_t>(p) * D];
+          const double f = n.net.Evaluate(q, g.data(), mode);
+          const double f_float = n.net.Evaluate(q, g_float.data(), kFloat);
+          double gmax = 0, dg = 0;
+          for (int i = 0; i < D; ++i) {
+            gmax = std::max(gmax, std::abs(g_float[i]));
+            dg = std::max(dg, std::abs(g[i] - g_float[i]));
+          }
+          worst_f = std::max(worst_f, std::abs(f - f_float) / (1 + std::abs(f_float)));
+          if (gmax > 0) worst_g = std::max(worst_g, dg / gmax);
+          for (int j = 0; j < D / 4; ++j) {
+            const double* a = &target_float[static_cast<int64_t>(p) * D + 4 * j];
+            const double* b = &target[static_cast<int64_t>(p) * D + 4 * j];
+            const double dot = std::min(1.0, std::abs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]));
+            worst_angle = std::max(worst_angle, 2 * std::acos(dot) * 180 / M_PI);
+          }
+        }
+        std::printf("%s net, %s poses (mean f %.3g), %s against float: |df| / (1 + |f|) <= %.2g, "
+                    "|d grad| / max |grad| <= %.2g, 10 projection steps end within %.3g deg per joint\n",
+                    n.name, kind == 0 ? "random" : "near-manifold", f_sum / count, names[m], worst_f, worst_g,
+                    worst_angle);
+        EXPECT_LT(worst_f, n.bounds[m].f) << n.name << " " << names[m];
+        EXPECT_LT(worst_g, n.bounds[m].g) << n.name << " " << names[m];
+        EXPECT_LT(worst_angle, n.bounds[m].angle_deg) << n.name << " " << names[m];
       }
     }
   }

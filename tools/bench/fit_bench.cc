@@ -382,6 +382,14 @@ int RunBench(int argc, char** argv) {
                  "Pose-NDF's residual: projection (the shipped setting) or distance (one residual f, the first "
                  "session's; with --prior-scale 16 --posendf-l2 1 --posendf-starts 0 as then)")
       ->check(CLI::IsMember({"projection", "distance"}));
+  std::string ndf_precision;  // empty: the library's (PoseNdfPriorOptions::eval)
+  app.add_option("--posendf-precision", ndf_precision,
+                 "Pose-NDF's arithmetic in the fit: float, half or int8 (PoseNdfPrecision kFloat, kHalfWeights, "
+                 "kInt8Weights; default: the library's)")
+      ->check(CLI::IsMember({"float", "half", "int8"}));
+  std::string ndf_isa;  // empty: the best this CPU has
+  app.add_option("--posendf-isa", ndf_isa, "Pose-NDF's kernels in the fit: generic, avx2 or avx512 (default: the best)")
+      ->check(CLI::IsMember({"generic", "avx2", "avx512"}));
   bool ndf_starts = true;
   app.add_option("--posendf-starts", ndf_starts, "Pose-NDF: start also from the matching GMM's means (1/0)");
   bool exact_vector = false;
@@ -454,6 +462,12 @@ int RunBench(int argc, char** argv) {
   if (prior_scale > 0) prior_options.posendf.weight_scale = prior_options.gmm.weight_scale = prior_scale;
   if (ndf_l2 >= 0) prior_options.posendf.seen_joint_l2_scale = ndf_l2;
   if (ndf_form == "distance") prior_options.posendf.residual = PoseNdfPriorOptions::Residual::kDistance;
+  if (ndf_precision == "float") prior_options.posendf.eval.precision = PoseNdfPrecision::kFloat;
+  if (ndf_precision == "half") prior_options.posendf.eval.precision = PoseNdfPrecision::kHalfWeights;
+  if (ndf_precision == "int8") prior_options.posendf.eval.precision = PoseNdfPrecision::kInt8Weights;
+  if (ndf_isa == "generic") prior_options.posendf.eval.isa = PoseNdfIsa::kGeneric;
+  if (ndf_isa == "avx2") prior_options.posendf.eval.isa = PoseNdfIsa::kAvx2;
+  if (ndf_isa == "avx512") prior_options.posendf.eval.isa = PoseNdfIsa::kAvx512;
   prior_options.posendf_gmm_starts = ndf_starts;
   // --prior exact: the exact distance to the training poses (the oracle that Pose-NDF learns);
   // the training poses of --poses-file (else of the shipped all set), weight scale as Pose-NDF's.

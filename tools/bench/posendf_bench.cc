@@ -19,6 +19,7 @@
 #include "bodyfit/model/pose_presets.h"
 #include "bodyfit/prior/pose_ndf.h"
 #include "bodyfit/prior/pose_ndf_cost_function.h"
+#include "bodyfit/prior/pose_ndf_io.h"
 #include "bodyfit/prior/pose_ndf_prior.h"
 #include "bodyfit/prior/pose_projection.h"
 
@@ -32,13 +33,16 @@ PoseNdfArchitecture Architecture(int which) {
   return a;
 }
 
+// 0..2: random weights (PoseNdf::Random); 3: the shipped network (assets/prior/posendf_default.bpn,
+// 0.13 M parameters, what `--prior posendf` fits with).
 const PoseNdf& Net(int which) {
-  static const PoseNdf nets[3] = {PoseNdf::Random(Architecture(0), 1), PoseNdf::Random(Architecture(1), 1),
-                                  PoseNdf::Random(Architecture(2), 1)};
+  static const PoseNdf nets[4] = {PoseNdf::Random(Architecture(0), 1), PoseNdf::Random(Architecture(1), 1),
+                                  PoseNdf::Random(Architecture(2), 1),
+                                  ReadPoseNdf(BODYFIT_ASSETS_DIR "/prior/posendf_default.bpn")};
   return nets[which];
 }
 
-const char* kArchNames[3] = {"official_1.37M", "small_0.20M", "tiny_0.045M"};
+const char* kArchNames[4] = {"official_1.37M", "small_0.20M", "tiny_0.045M", "shipped_0.13M"};
 const PoseNdfIsa kIsas[3] = {PoseNdfIsa::kGeneric, PoseNdfIsa::kAvx2, PoseNdfIsa::kAvx512};
 
 const PoseNdfPrecision kPrecisions[4] = {PoseNdfPrecision::kFloat, PoseNdfPrecision::kDouble,
@@ -81,6 +85,7 @@ void Args(benchmark::internal::Benchmark* b) {
       b->Args({arch, 1, 1, precision});
       b->Args({arch, 2, 1, precision});
     }
+  for (int precision : {0, 2, 3}) b->Args({3, 2, 1, precision});
 }
 BENCHMARK(BM_ValueAndGradient)->Apply(Args)->Unit(benchmark::kMicrosecond)->MinTime(0.3);
 

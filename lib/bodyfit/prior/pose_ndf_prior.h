@@ -43,7 +43,12 @@ struct PoseNdfPriorOptions {
   // Body poses (kBodyPoseSize values each) that the fit also starts from (PosePrior::StartPoses).
   // `--prior posendf` passes the matching GMM's component means (NamedPriorOptions).
   std::vector<std::vector<double>> start_poses;
-  PoseNdfEvalOptions eval;  // float arithmetic by default
+  // The network's arithmetic in the fit's terms (one pose per evaluation): binary16 weights
+  // (kHalfWeights; kFloat where the CPU lacks F16C). On `fit_bench --suite hard --cases 20
+  // --report-set tune --prior posendf` it moved the fits as much as float's own rounding does
+  // (float on AVX2 against AVX-512), with 10 % less CPU per evaluation of the shipped network and
+  // 40 % at the official size (README "The pose prior: Pose-NDF"). kFloat: the network as stored.
+  PoseNdfEvalOptions eval{PoseNdfPrecision::kHalfWeights, PoseNdfIsa::kAuto};
 
   // The paper's form: one residual f at weight_scale 16, no L2 on the network's joints.
   static PoseNdfPriorOptions DistanceForm() {
