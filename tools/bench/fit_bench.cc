@@ -355,9 +355,9 @@ int RunBench(int argc, char** argv) {
   bool jet_jacobian = false;
   app.add_flag("--jet-jacobian", jet_jacobian,
                "FitOptions::analytic_jacobian off: the model points' derivatives by a Jet pass (before 2026-12)");
-  std::string lifter_file, lifter_use = "start";
+  std::string lifter_file, lifter_use = "init";
   app.add_option("--lifter", lifter_file, "FitOptions::lifter: keypoint lifter weights (.blf; auto: the shipped one, as bodyfit fit uses; default none)");
-  app.add_option("--lifter-use", lifter_use, "FitOptions::lifter_use: start (one more start) or init (refined)")
+  app.add_option("--lifter-use", lifter_use, "FitOptions::lifter_use: init (its estimate refined, the default) or start (one more start)")
       ->check(CLI::IsMember({"start", "init"}));
   double lifter_weights[3] = {-1.0, -1.0, -1.0};
   app.add_option("--lifter-weight", lifter_weights[0], "FitOptions::lifter_init_weight (--lifter-use init)");
