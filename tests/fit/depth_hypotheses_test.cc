@@ -9,6 +9,7 @@
 #include <set>
 
 #include "bodyfit/fit/fitter.h"
+#include "bodyfit/fit/lifter.h"
 #include "bodyfit/fit/synthetic.h"
 #include "bodyfit/geometry/rotation.h"
 #include "bodyfit/model/body_model_io.h"
@@ -197,6 +198,30 @@ TEST(DepthHypothesesTest, AFitStartedWithTheKneeKickedBackFindsItRaisedTowardsTh
   EXPECT_LT(r.final_energy, plain.final_energy);
   EXPECT_FALSE(r.hypotheses.empty());
   EXPECT_LT(PaMpjpe(r.joints_in_cam, gt.joints), PaMpjpe(plain.joints_in_cam, gt.joints));
+}
+
+// The shipped keypoint lifter (assets/lifter) sees the raised knee in the 2D points alone: the
+// default fit from its estimate (no start with the knee in it, no hypotheses) gets the thigh's and
+// the shin's depth right.
+TEST(DepthHypothesesTest, TheShippedLifterFitsTheKneeRaisedTowardsTheCamera) {
+  const BodyParams truth = KneeRaisedTowardsTheCamera();
+  const PosedBody gt = PoseBody(Model(), truth, false);
+  std::mt19937_64 rng(3);
+  FitInput input;
+  input.camera = Camera();
+  input.keypoints = SyntheticKeypoints(Model(), MakeBody25ModelPoints(Model()), truth, input.camera, {}, &rng);
+  FitOptions options;
+  options.lifter = std::make_shared<const KeypointLifter>(
+      KeypointLifter::Load(BODYFIT_ASSETS_DIR "/lifter/lifter_default.blf"));
+  options.hypotheses.enabled = false;
+  const FitResult r = FitBody(Model(), input, options);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(r.flip_decision, "lifter estimate refined");
+  const PosedBody fitted = PoseBody(Model(), r.params, false);
+  EXPECT_EQ(Side(fitted, 1, 4), Side(gt, 1, 4));
+  EXPECT_EQ(Side(fitted, 4, 7), Side(gt, 4, 7));
+  EXPECT_LT(PaMpjpe(r.joints_in_cam, gt.joints), 0.05);
+  EXPECT_LT(r.mean_error_px, 5.0);
 }
 
 }  // namespace
