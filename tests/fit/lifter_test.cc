@@ -161,6 +161,37 @@ TEST(LifterTest, RunsTheNetworkItsFileDescribes) {
   for (int k = 0; k < kLifterOutputs; ++k) EXPECT_NEAR(got[k], y[k], 1e-4 * (1 + std::abs(y[k]))) << k;
 }
 
+// With mirror_average the estimate of the mirrored keypoints is the mirrored estimate; without,
+// in general not (the network is not symmetric by itself).
+TEST(LifterTest, TheMirrorAverageMakesTheEstimateMirrorSymmetric) {
+  KeypointLifter net = KeypointLifter::Parse(BlfFile(16, 1, RandomWeights(16, 1, 8)), "net.blf");
+  Eigen::Matrix<double, 25, 3> kp;
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(100, 800);
+  for (int i = 0; i < 25; ++i) kp.row(i) << u(rng), u(rng), 0.8;
+  PinholeCamera cam;
+  cam.fx = cam.fy = 1000, cam.cx = 470, cam.cy = 380;
+  const Eigen::Matrix<double, 25, 3> mirrored = MirrorKeypoints(kp, cam);
+  EXPECT_EQ(mirrored(2, 1), kp(5, 1));  // right shoulder <- left shoulder
+  EXPECT_EQ(mirrored(2, 0), 2 * cam.cx - kp(5, 0));
+  auto gap = [&]() {
+    BodyParams a, b;
+    EXPECT_TRUE(net.Predict(kp, cam, 0.1, &a));
+    EXPECT_TRUE(net.Predict(mirrored, cam, 0.1, &b));
+    const std::array<float, kLifterOutputs> ta = MirrorOutput(LifterTarget(a)), tb = LifterTarget(b);
+    double worst = 0;
+    for (int k = 0; k < kLifterOutputs; ++k) worst = std::max(worst, double(std::abs(ta[k] - tb[k])));
+    return worst;
+  };
+  EXPECT_LT(gap(), 1e-5);
+  net.mirror_average = false;
+  EXPECT_GT(gap(), 1e-2);
+  // Mirroring twice gives the original.
+  const std::array<float, kLifterOutputs> t = LifterTarget(BodyParams());
+  EXPECT_EQ(MirrorOutput(MirrorOutput(t)), t);
+  EXPECT_TRUE(MirrorKeypoints(mirrored, cam).isApprox(kp));
+}
+
 TEST(LifterTest, DamagedFilesAreRefusedWithTheirName) {
   const std::vector<float> w = RandomWeights(5, 1, 4);
   const std::string good = BlfFile(5, 1, w);

@@ -363,6 +363,8 @@ int RunBench(int argc, char** argv) {
   app.add_option("--lifter-weight", lifter_weights[0], "FitOptions::lifter_init_weight (--lifter-use init)");
   app.add_option("--lifter-unseen-weight", lifter_weights[1], "FitOptions::lifter_unseen_weight");
   app.add_option("--lifter-sigma", lifter_weights[2], "FitOptions::lifter_sigma");
+  bool lifter_no_mirror = false;
+  app.add_flag("--lifter-no-mirror", lifter_no_mirror, "KeypointLifter::mirror_average off: the network's direct answer only");
   double lifter_fallback = -1.0;
   app.add_option("--lifter-fallback", lifter_fallback, "FitOptions::lifter_fallback_fraction (--lifter-use init)");
   double lifter_selection = -1.0;
@@ -521,8 +523,9 @@ int RunBench(int argc, char** argv) {
   options.analytic_jacobian = !jet_jacobian;
   if (ftol > 0) options.function_tolerance = ftol;
   if (!lifter_file.empty()) {
-    options.lifter = std::make_shared<const KeypointLifter>(
-        KeypointLifter::Load(lifter_file == "auto" ? BenchAssets().lifter : lifter_file));
+    KeypointLifter lifter = KeypointLifter::Load(lifter_file == "auto" ? BenchAssets().lifter : lifter_file);
+    lifter.mirror_average = !lifter_no_mirror;
+    options.lifter = std::make_shared<const KeypointLifter>(std::move(lifter));
     options.lifter_use = lifter_use == "init" ? LifterUse::kInit : LifterUse::kStart;
     if (lifter_selection >= 0) options.lifter_selection_weight = lifter_selection;
     if (lifter_weights[0] >= 0) options.lifter_init_weight = lifter_weights[0];

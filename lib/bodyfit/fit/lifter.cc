@@ -108,6 +108,32 @@ uint32_t Le32(const std::string& b, size_t offset) {
 
 }  // namespace
 
+Eigen::Matrix<double, 25, 3> MirrorKeypoints(const Eigen::Matrix<double, 25, 3>& keypoints, const PinholeCamera& camera) {
+  // BODY_25's left/right partners (Nose, Neck and MidHip are their own).
+  static constexpr int kPartner[25] = {0, 1, 5, 6, 7, 2, 3, 4, 8, 12, 13, 14, 9, 10, 11, 16, 15, 18, 17, 22, 23, 24, 19, 20, 21};
+  Eigen::Matrix<double, 25, 3> m;
+  for (int i = 0; i < 25; ++i) {
+    m.row(i) = keypoints.row(kPartner[i]);
+    m(i, 0) = 2.0 * camera.cx - keypoints(kPartner[i], 0);
+  }
+  return m;
+}
+
+std::array<float, kLifterOutputs> MirrorOutput(const std::array<float, kLifterOutputs>& y) {
+  // SMPL's left/right joint partners among the 22 rotations (0 = global orientation).
+  static constexpr int kPartner[kLifterRotations] = {0, 2, 1, 3, 5, 4, 6, 8, 7, 9, 11, 10, 12, 14, 13, 15, 17, 16, 19, 18, 21, 20};
+  // A rotation R seen in the mirror x -> -x (camera and body frame alike): M R M with M = diag(-1, 1, 1),
+  // on the two stored columns: entry (r, c) changes sign when exactly one of r, c is x.
+  std::array<float, kLifterOutputs> m;
+  for (int k = 0; k < kLifterRotations; ++k)
+    for (int c = 0; c < 2; ++c)
+      for (int r = 0; r < 3; ++r) {
+        const float v = y[6 * kPartner[k] + 3 * c + r];
+        m[6 * k + 3 * c + r] = ((r == 0) != (c == 0)) ? -v : v;
+      }
+  return m;
+}
+
 KeypointLifter KeypointLifter::Parse(const std::string& bytes, const std::string& source) {
   const std::string& s = source;
   BODYFIT_CHECK(bytes.size() >= 8 && std::memcmp(bytes.data(), kLifterMagic, 8) == 0)
@@ -194,7 +220,15 @@ bool KeypointLifter::Predict(const Eigen::Matrix<double, 25, 3>& keypoints, cons
                              double min_confidence, BodyParams* estimate) const {
   const LifterInput in = MakeLifterInput(keypoints, camera, min_confidence);
   if (!in.ok) return false;
-  *estimate = LifterOutputToParams(Run(in.x).data());
+  std::array<float, kLifterOutputs> y = Run(in.x);
+  if (mirror_average) {
+    const LifterInput m = MakeLifterInput(MirrorKeypoints(keypoints, camera), camera, min_confidence);
+    if (m.ok) {
+      const std::array<float, kLifterOutputs> ym = MirrorOutput(Run(m.x));
+      for (int k = 0; k < kLifterOutputs; ++k) y[k] = 0.5f * (y[k] + ym[k]);
+    }
+  }
+  *estimate = LifterOutputToParams(y.data());
   return true;
 }
 

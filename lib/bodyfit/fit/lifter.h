@@ -40,6 +40,12 @@ std::array<float, kLifterOutputs> LifterTarget(const BodyParams& params);
 // each 6D pair), hands at rest, betas 0, translation 0.
 BodyParams LifterOutputToParams(const float* output);
 
+// The keypoints of the mirror image (x mirrored about the principal point, left and right points
+// swapped), and the network output that describes the mirrored body (left and right joints swapped,
+// each rotation mirrored about the camera's and the body's x axis).
+Eigen::Matrix<double, 25, 3> MirrorKeypoints(const Eigen::Matrix<double, 25, 3>& keypoints, const PinholeCamera& camera);
+std::array<float, kLifterOutputs> MirrorOutput(const std::array<float, kLifterOutputs>& output);
+
 // The network: input standardisation, a first layer, residual blocks h += relu(B relu(A h)), and
 // a linear output layer, all float32, from a `.blf` file (tools/train_lifter/train_lifter.py
 // writes it: magic "\x89BLF\r\n\x1a\n", uint32 version, header length, header CRC-32, payload
@@ -53,7 +59,11 @@ class KeypointLifter {
   // The network's output for one input (kLifterOutputs floats).
   std::array<float, kLifterOutputs> Run(const std::array<float, kLifterInputs>& x) const;
   // The estimate for one person: global orientation (camera frame) and joints 1..21; false when
-  // the keypoints do not make an input (LifterInput::ok).
+  // the keypoints do not make an input (LifterInput::ok). With mirror_average, the network also
+  // sees the mirror image of the keypoints (x about the principal point, left and right swapped);
+  // its answer, mirrored back, is averaged with the direct one (6D entries, then Gram-Schmidt), so
+  // the estimate of a mirrored photo is the mirrored estimate.
+  bool mirror_average = true;
   bool Predict(const Eigen::Matrix<double, 25, 3>& keypoints, const PinholeCamera& camera, double min_confidence,
                BodyParams* estimate) const;
 
