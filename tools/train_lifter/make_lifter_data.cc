@@ -32,7 +32,7 @@ struct Record {
 
 // A detector of random quality: exact (15 %), studio14 (15 %, small noise, confidence 1), or
 // detector-like with noise 0.1-0.9 x the benchmark's sigmas, outliers 0-8 %, an occluded limb in
-// 30 % of them.
+// 30 % of them and confidences 1 in a quarter (else falling with the error).
 DetectorOptions RandomDetector(std::mt19937_64* rng, int* kind) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double u = unit(*rng);
@@ -53,6 +53,7 @@ DetectorOptions RandomDetector(std::mt19937_64* rng, int* kind) {
   d.noise_scale = 0.1 + 0.8 * unit(*rng);
   d.outlier_rate = 0.08 * unit(*rng);
   d.occlude_limb = unit(*rng) < 0.3;
+  d.confidence_from_error = unit(*rng) >= 0.25;  // a quarter with every given point at confidence 1
   if (d.occlude_limb) *kind = 1;
   return d;
 }
@@ -62,6 +63,7 @@ int Main(int argc, char** argv) {
   std::string model_path = std::string(BODYFIT_ASSETS_DIR) + "/body_model/bodyfit_neutral.bfm";
   std::string poses_file = "build/pose_sets/pose_set_all.bps", split = "train", out, hard_set;
   int samples = 100000, cases = 200;
+  double drop_share = 1.0 / 3.0;
   unsigned seed = 1;
   app.add_option("--model", model_path, "body model (.bfm)");
   app.add_option("--poses-file", poses_file, "pose set (.bps)");
@@ -70,6 +72,7 @@ int Main(int argc, char** argv) {
   app.add_option("--hard-set", hard_set, "instead: the hard benchmark's cases of this set (tune or report)");
   app.add_option("--cases", cases, "hard cases (with --hard-set), each in all four conditions");
   app.add_option("--seed", seed, "random seed");
+  app.add_option("--drop-share", drop_share, "share of the random samples with random points missing");
   app.add_option("--out", out, "output file")->required();
   CLI11_PARSE(app, argc, argv);
 
@@ -125,8 +128,14 @@ int Main(int argc, char** argv) {
         continue;
       }
       int kind = 0;
-      const DetectorKeypoints det =
+      DetectorKeypoints det =
           DetectorLikeKeypoints(model, points, view.params, view.camera, RandomDetector(&rng, &kind), &rng);
+      // Random points missing (a third of the samples, each point with probability up to 0.35).
+      if (drop_share > 0 && unit(rng) < drop_share) {
+        const double p = 0.35 * unit(rng);
+        for (int i = 0; i < 25; ++i)
+          if (unit(rng) < p) det.keypoints(i, 2) = 0.0;
+      }
       const LifterInput in = MakeLifterInput(det.keypoints, view.camera, 0.1);
       if (!in.ok) continue;
       records.push_back({in.x, LifterTarget(view.params), static_cast<float>(kind), -1.0f});
@@ -143,6 +152,7 @@ int Main(int argc, char** argv) {
   header["poses_file"] = poses_file;
   header["split"] = hard_set.empty() ? split : "hard " + hard_set;
   header["seed"] = seed;
+  header["drop_share"] = drop_share;
   std::vector<double> jt(model.j_template.data(), model.j_template.data() + 72);
   header["j_template"] = jt;
   header["parents"] = std::vector<int>(kJointParents.begin(), kJointParents.end());

@@ -161,6 +161,8 @@ def main():
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--start-from", help="a checkpoint.pt whose weights start this run (fine-tuning: new "
+                    "optimiser and schedule)")
     ap.add_argument("--license", default="NON-COMMERCIAL: trained on build/pose_sets/pose_set_all.bps "
                     "(its sources' terms apply, as for assets/prior/gmm8.json)")
     ap.add_argument("--provenance", default="")
@@ -186,6 +188,10 @@ def main():
         model.load_state_dict(st["model"]); opt.load_state_dict(st["opt"]); sched.load_state_dict(st["sched"])
         epoch0, history = st["epoch"], st["history"]
         print(f"resumed after epoch {epoch0}", flush=True)
+    if args.start_from and not (args.resume and os.path.exists(ckpt)):
+        model.load_state_dict(torch.load(args.start_from)["model"])
+        history = list(torch.load(args.start_from)["history"])
+        print(f"started from {args.start_from}", flush=True)
     names = {0: "detector", 1: "detector-occluded", 2: "studio14", 3: "clean"}
     tune = read_records(args.tune) if args.tune else None
     X, Y = torch.from_numpy(xt), torch.from_numpy(yt)
