@@ -63,7 +63,7 @@ int Main(int argc, char** argv) {
   std::string model_path = std::string(BODYFIT_ASSETS_DIR) + "/body_model/bodyfit_neutral.bfm";
   std::string poses_file = "build/pose_sets/pose_set_all.bps", split = "train", out, hard_set;
   int samples = 100000, cases = 200;
-  double drop_share = 1.0 / 3.0;
+  double drop_share = 0.25;
   unsigned seed = 1;
   app.add_option("--model", model_path, "body model (.bfm)");
   app.add_option("--poses-file", poses_file, "pose set (.bps)");
@@ -130,9 +130,9 @@ int Main(int argc, char** argv) {
       int kind = 0;
       DetectorKeypoints det =
           DetectorLikeKeypoints(model, points, view.params, view.camera, RandomDetector(&rng, &kind), &rng);
-      // Random points missing (a third of the samples, each point with probability up to 0.35).
+      // Random points missing (a quarter of the samples, each point with probability up to 0.3).
       if (drop_share > 0 && unit(rng) < drop_share) {
-        const double p = 0.35 * unit(rng);
+        const double p = 0.3 * unit(rng);
         for (int i = 0; i < 25; ++i)
           if (unit(rng) < p) det.keypoints(i, 2) = 0.0;
       }

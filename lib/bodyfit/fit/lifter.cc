@@ -175,8 +175,8 @@ KeypointLifter KeypointLifter::Parse(const std::string& bytes, const std::string
   BODYFIT_CHECK(payload_bytes == 4 * floats)
       << s << ": payload of " << payload_bytes << " bytes, the architecture needs " << 4 * floats;
   BODYFIT_CHECK(HostIsLittleEndian()) << s << ": this build reads little-endian hosts only";
-  const float* p = reinterpret_cast<const float*>(bytes.data() + payload_offset);
-  std::vector<float> values(p, p + floats);  // aligned copy
+  std::vector<float> values(floats);  // an aligned copy (the payload's offset is any)
+  std::memcpy(values.data(), bytes.data() + payload_offset, 4 * floats);
   for (float v : values) BODYFIT_CHECK(std::isfinite(v)) << s << ": a weight is not finite";
   const float* q = values.data();
   KeypointLifter net;
