@@ -218,6 +218,19 @@ TEST(LifterTest, DamagedFilesAreRefusedWithTheirName) {
   EXPECT_EQ(message(good), "accepted");
 }
 
+TEST(LifterTest, BadLifterOptionsAreRefused) {
+  FitOptions o;
+  o.Validate();
+  o.lifter_sigma = 0.0;
+  EXPECT_THROW(o.Validate(), Error);
+  o = FitOptions();
+  o.lifter_fallback_fraction = -1.0;
+  EXPECT_THROW(o.Validate(), Error);
+  o = FitOptions();
+  o.lifter_unseen_weight = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(o.Validate(), Error);
+}
+
 const BodyModel& Model() {
   static const BodyModel model = LoadBodyModel(BODYFIT_ASSETS_DIR "/body_model/bodyfit_neutral.bfm");
   return model;

@@ -364,6 +364,8 @@ int RunBench(int argc, char** argv) {
   app.add_option("--lifter-unseen-weight", lifter_weights[1], "FitOptions::lifter_unseen_weight");
   app.add_option("--lifter-sigma", lifter_weights[2], "FitOptions::lifter_sigma");
   bool lifter_no_mirror = false;
+  double lifter_shape = -1.0;
+  app.add_option("--lifter-shape-weight", lifter_shape, "FitOptions::lifter_shape_weight");
   app.add_flag("--lifter-no-mirror", lifter_no_mirror, "KeypointLifter::mirror_average off: the network's direct answer only");
   double lifter_fallback = -1.0;
   app.add_option("--lifter-fallback", lifter_fallback, "FitOptions::lifter_fallback_fraction (--lifter-use init)");
@@ -525,6 +527,7 @@ int RunBench(int argc, char** argv) {
   if (!lifter_file.empty()) {
     KeypointLifter lifter = KeypointLifter::Load(lifter_file == "auto" ? BenchAssets().lifter : lifter_file);
     lifter.mirror_average = !lifter_no_mirror;
+    if (lifter_shape >= 0) options.lifter_shape_weight = lifter_shape;
     options.lifter = std::make_shared<const KeypointLifter>(std::move(lifter));
     options.lifter_use = lifter_use == "init" ? LifterUse::kInit : LifterUse::kStart;
     if (lifter_selection >= 0) options.lifter_selection_weight = lifter_selection;

@@ -118,6 +118,7 @@ struct FitOptions {
   // PA-MPJPE-12 from a 78 mm estimate, against 86 mm with one weight of 10 and init_sigma 100.
   double init_weight = 200.0;
   double init_unseen_weight = 3000.0;
+  double init_shape_weight = -1.0;  // the shape's anchor weight; < 0: init_weight
   // Linear solver of each Levenberg-Marquardt step: the normal equations with dense Cholesky (85
   // parameters: about 2.5x faster than QR of the tall Jacobian, same results to 0.1 mm on the
   // benchmark) or dense QR (the solver before 2026-12, kept for before/after measurements).
@@ -165,6 +166,9 @@ struct FitOptions {
   double lifter_unseen_weight = 10000.0;
   double lifter_sigma = 50.0;
   double lifter_fallback_fraction = 0.1;
+  // The lifter estimates no shape: the weight of its refinement's anchor of the shape to the mean
+  // (0: the stages' own shape prior only, as in the search).
+  double lifter_shape_weight = 20.0;
   // kStart: the selection energy of every attempt also gets this weight times the mean squared
   // distance (m^2) of its 12 limb joints from the lifter's (relative to the pelvis, camera frame),
   // so that among fits of similar energy the one whose limbs point as the lifter's wins; 0 = off.

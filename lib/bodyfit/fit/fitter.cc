@@ -139,9 +139,10 @@ class StageRunner {
         terms.groups["init_anchor"].push_back(problem.AddResidualBlock(
             JointRotationAnchorCostFunctor::Create(init_anchor_weights_, x0.body_pose.data()),
             nullptr, pose));
-      if (stage.optimize_shape && options_.init_weight > 0)
+      const double shape_weight = options_.init_shape_weight >= 0 ? options_.init_shape_weight : options_.init_weight;
+      if (stage.optimize_shape && shape_weight > 0)
         terms.groups["init_anchor"].push_back(problem.AddResidualBlock(
-            BlockAnchorCostFunctor<kNumBetas>::Create(options_.init_weight, b0.data()), nullptr, betas));
+            BlockAnchorCostFunctor<kNumBetas>::Create(shape_weight, b0.data()), nullptr, betas));
     }
     if (options_.extra_terms)
       options_.extra_terms->AddResidualBlocks(&problem, stage, go, pose, betas, transl,
@@ -549,6 +550,7 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
         o.init_weight = options.lifter_init_weight;
         o.init_unseen_weight = options.lifter_unseen_weight;
         o.init_sigma = options.lifter_sigma;
+        o.init_shape_weight = options.lifter_shape_weight;
         FitResult refined = FitCleanInput(model, refine, o, t0, result);
         const double extent = KeypointExtentPx(input.keypoints, options.min_confidence);
         if (refined.ok && !(refined.mean_error_px > options.lifter_fallback_fraction * extent)) {
