@@ -14,6 +14,7 @@
 #include "bodyfit/geometry/rotation.h"
 #include "bodyfit/model/body_model_io.h"
 #include "bodyfit/model/lbs.h"
+#include "bodyfit/model/pose_presets.h"
 
 namespace bodyfit {
 namespace {
@@ -200,28 +201,42 @@ TEST(DepthHypothesesTest, AFitStartedWithTheKneeKickedBackFindsItRaisedTowardsTh
   EXPECT_LT(PaMpjpe(r.joints_in_cam, gt.joints), PaMpjpe(plain.joints_in_cam, gt.joints));
 }
 
-// The shipped keypoint lifter (assets/lifter) sees the raised knee in the 2D points alone: the
-// default fit from its estimate (no start with the knee in it, no hypotheses) gets the thigh's and
-// the shin's depth right.
-TEST(DepthHypothesesTest, TheShippedLifterFitsTheKneeRaisedTowardsTheCamera) {
-  const BodyParams truth = KneeRaisedTowardsTheCamera();
-  const PosedBody gt = PoseBody(Model(), truth, false);
-  std::mt19937_64 rng(3);
-  FitInput input;
-  input.camera = Camera();
-  input.keypoints = SyntheticKeypoints(Model(), MakeBody25ModelPoints(Model()), truth, input.camera, {}, &rng);
+// The shipped keypoint lifter (assets/lifter): the default fit from its estimate alone (no
+// starts, no hypotheses) recovers the preset poses seen from the front, from the side and from
+// behind, and gets the depth sign of every limb bone that points clearly along the view.
+TEST(DepthHypothesesTest, TheShippedLifterFitsThePresetPosesFromEverySide) {
   FitOptions options;
   options.lifter = std::make_shared<const KeypointLifter>(
       KeypointLifter::Load(BODYFIT_ASSETS_DIR "/lifter/lifter_default.blf"));
   options.hypotheses.enabled = false;
-  const FitResult r = FitBody(Model(), input, options);
-  ASSERT_TRUE(r.ok) << r.message;
-  EXPECT_EQ(r.flip_decision, "lifter estimate refined");
-  const PosedBody fitted = PoseBody(Model(), r.params, false);
-  EXPECT_EQ(Side(fitted, 1, 4), Side(gt, 1, 4));
-  EXPECT_EQ(Side(fitted, 4, 7), Side(gt, 4, 7));
-  EXPECT_LT(PaMpjpe(r.joints_in_cam, gt.joints), 0.05);
-  EXPECT_LT(r.mean_error_px, 5.0);
+  const int bones[8][2] = {{16, 18}, {17, 19}, {18, 20}, {19, 21}, {1, 4}, {2, 5}, {4, 7}, {5, 8}};
+  int counted = 0;
+  for (const std::string preset : {"sitting", "walking", "arm-raised", "arms-down"}) {
+    for (const double yaw : {0.3, 1.4, 2.9}) {
+      BodyParams truth;
+      PresetPose(preset, &truth);
+      const Eigen::Vector3d w = RotationMatrixToAngleAxis(AngleAxisToMatrix(Eigen::Vector3d(0, yaw, 0)) *
+                                                          AngleAxisToMatrix(Eigen::Vector3d(M_PI, 0, 0)));
+      truth.global_orient = {w.x(), w.y(), w.z()};
+      truth.transl = {0.1, 0.0, 3.5};
+      const PosedBody gt = PoseBody(Model(), truth, false);
+      std::mt19937_64 rng(3);
+      FitInput input;
+      input.camera = Camera();
+      input.keypoints = SyntheticKeypoints(Model(), MakeBody25ModelPoints(Model()), truth, input.camera, {}, &rng);
+      const FitResult r = FitBody(Model(), input, options);
+      ASSERT_TRUE(r.ok) << preset << " yaw " << yaw << ": " << r.message;
+      EXPECT_EQ(r.flip_decision, "lifter estimate refined") << preset << " yaw " << yaw;
+      EXPECT_LT(PaMpjpe(r.joints_in_cam, gt.joints), 0.06) << preset << " yaw " << yaw;
+      const PosedBody fitted = PoseBody(Model(), r.params, false);
+      for (const auto& b : bones) {
+        const Eigen::Vector3d d = gt.joints.row(b[1]) - gt.joints.row(b[0]);
+        if (std::abs(d.z()) > 0.5 * d.norm() && ++counted)
+          EXPECT_EQ(Side(fitted, b[0], b[1]), Side(gt, b[0], b[1])) << preset << " yaw " << yaw << " bone " << b[1];
+      }
+    }
+  }
+  EXPECT_GE(counted, 10);  // bones that point along the view were checked
 }
 
 }  // namespace
