@@ -28,7 +28,8 @@ demo: build
 	$(BUILD_DIR)/app/bodyfit pose --preset arms-down --out $(BUILD_DIR)/demo/arms_down.obj
 	$(BUILD_DIR)/app/bodyfit fit --image assets/samples/000000000785.jpg \
 	  --keypoints assets/samples/000000000785_keypoints.json --out $(BUILD_DIR)/demo
-	@echo "demo outputs in $(BUILD_DIR)/demo/"
+	$(BUILD_DIR)/app/bodyfit view $(BUILD_DIR)/demo
+	@echo "demo outputs in $(BUILD_DIR)/demo/ (open $(BUILD_DIR)/demo/view.html in a browser)"
 
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
