@@ -231,8 +231,10 @@ TEST(DepthHypothesesTest, TheShippedLifterFitsThePresetPosesFromEverySide) {
       const PosedBody fitted = PoseBody(Model(), r.params, false);
       for (const auto& b : bones) {
         const Eigen::Vector3d d = gt.joints.row(b[1]) - gt.joints.row(b[0]);
-        if (std::abs(d.z()) > 0.5 * d.norm() && ++counted)
+        if (std::abs(d.z()) > 0.5 * d.norm()) {
+          ++counted;
           EXPECT_EQ(Side(fitted, b[0], b[1]), Side(gt, b[0], b[1])) << preset << " yaw " << yaw << " bone " << b[1];
+        }
       }
     }
   }
