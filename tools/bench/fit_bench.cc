@@ -369,8 +369,6 @@ int RunBench(int argc, char** argv) {
   app.add_flag("--lifter-no-mirror", lifter_no_mirror, "KeypointLifter::mirror_average off: the network's direct answer only");
   double lifter_fallback = -1.0;
   app.add_option("--lifter-fallback", lifter_fallback, "FitOptions::lifter_fallback_fraction (--lifter-use init)");
-  double lifter_selection = -1.0;
-  app.add_option("--lifter-selection", lifter_selection, "FitOptions::lifter_selection_weight");
   double selection_noise = -1.0;
   app.add_option("--selection-noise", selection_noise, "FitOptions::selection_noise_px (default: the library's)");
   double selection_scale = -1.0;
@@ -530,7 +528,6 @@ int RunBench(int argc, char** argv) {
     if (lifter_shape >= 0) options.lifter_shape_weight = lifter_shape;
     options.lifter = std::make_shared<const KeypointLifter>(std::move(lifter));
     options.lifter_use = lifter_use == "init" ? LifterUse::kInit : LifterUse::kStart;
-    if (lifter_selection >= 0) options.lifter_selection_weight = lifter_selection;
     if (lifter_weights[0] >= 0) options.lifter_init_weight = lifter_weights[0];
     if (lifter_weights[1] >= 0) options.lifter_unseen_weight = lifter_weights[1];
     if (lifter_weights[2] > 0) options.lifter_sigma = lifter_weights[2];

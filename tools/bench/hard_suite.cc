@@ -166,10 +166,10 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
       FitInput input;
       input.camera = c.view.camera;
       input.keypoints = det.keypoints;
+      const Joints24 gt = PoseBody(model, c.view.params, false).joints;
       if (options.lifter) {  // the lifter's estimate alone (mean shape), for comparison
         BodyParams lifted;
         if (options.lifter->Predict(det.keypoints, c.view.camera, options.min_confidence, &lifted)) {
-          const Joints24 gt = PoseBody(model, c.view.params, false).joints;
           const Joints24 lj = PoseBody(model, lifted, false).joints;
           lifter_pa12.push_back(1e3 * PaMpjpeOver(lj, gt, LimbJointIds()));
           for (int f : LimbDepthFlips(lj, gt))
@@ -187,7 +187,6 @@ int RunHardSuite(const HardSuiteOptions& suite, const BodyModel& model, const Fi
       for (int i = 0; i < 25; ++i) rec.outliers += det.outlier[i] && det.keypoints(i, 2) > 0;
       if (!suite.cases_dir.empty()) WriteCaseFiles(suite.cases_dir, c, cond, det.keypoints, &case_list);
       if (r.ok) {
-        const Joints24 gt = PoseBody(model, c.view.params, false).joints;
         const Joints24 fit = r.joints_in_cam;
         rec.pa12 = 1e3 * PaMpjpeOver(fit, gt, LimbJointIds());
         rec.pa24 = 1e3 * PaMpjpe(fit, gt);

@@ -59,8 +59,7 @@ void FitOptions::Validate() const {
   BODYFIT_CHECK(min_confidence >= 0 && min_confidence <= 1) << "--min-confidence must be in [0, 1]";
   BODYFIT_CHECK(init_weight >= 0 && std::isfinite(init_weight)) << "--init-weight must be >= 0";
   BODYFIT_CHECK(init_unseen_weight >= 0 && std::isfinite(init_unseen_weight)) << "--init-unseen-weight must be >= 0";
-  for (const double w : {lifter_init_weight, lifter_unseen_weight, lifter_shape_weight, lifter_fallback_fraction,
-                         lifter_selection_weight})
+  for (const double w : {lifter_init_weight, lifter_unseen_weight, lifter_shape_weight, lifter_fallback_fraction})
     BODYFIT_CHECK(w >= 0 && std::isfinite(w)) << "fit options: the lifter's weights and fallback fraction must be >= 0";
   BODYFIT_CHECK(lifter_sigma > 0 && std::isfinite(lifter_sigma)) << "fit options: lifter_sigma must be > 0";
   BODYFIT_CHECK(unseen_ankle_weight >= 0 && std::isfinite(unseen_ankle_weight))

@@ -169,10 +169,6 @@ struct FitOptions {
   // The lifter estimates no shape: the weight of its refinement's anchor of the shape to the mean
   // (0: the stages' own shape prior only, as in the search).
   double lifter_shape_weight = 20.0;
-  // kStart: the selection energy of every attempt also gets this weight times the mean squared
-  // distance (m^2) of its 12 limb joints from the lifter's (relative to the pelvis, camera frame),
-  // so that among fits of similar energy the one whose limbs point as the lifter's wins; 0 = off.
-  double lifter_selection_weight = 0.0;
   // More terms in every stage (FitTerms); nullptr = none.
   std::shared_ptr<const FitTerms> extra_terms;
 

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <optional>
 
 #include "bodyfit/fit/body_evaluator.h"
 #include "bodyfit/fit/camera_init.h"
@@ -63,6 +62,9 @@ class StageRunner {
         pixel_scale_(pixel_scale),
         depth0_(depth0),
         init_anchor_weights_(InitAnchorWeights(input.keypoints, options)) {}
+
+  // LM iterations of every stage run so far.
+  int iterations() const { return iterations_; }
 
   // The stage's problem over the parameter arrays of *p (which must outlive it).
   struct StageProblem {
@@ -229,10 +231,6 @@ class StageRunner {
   double depth0_;
   std::array<double, kNumBodyJoints> init_anchor_weights_;  // per body joint, from the keypoints
   int iterations_ = 0;
-
- public:
-  // LM iterations of every stage run so far.
-  int iterations() const { return iterations_; }
 };
 
 struct Attempt {
@@ -240,13 +238,7 @@ struct Attempt {
   FitAttempt report;
   std::map<std::string, double> energies;
   std::string failure;  // the first failed stage and Ceres' reason
-  // Mean squared distance (m^2) of its limb joints from the lifter's estimate's, both relative to
-  // the pelvis in the camera frame (FitOptions::lifter_selection_weight); 0 without a lifter.
-  double lifter_d2 = 0.0;
 };
-
-// The limb joints (hips, knees, ankles, shoulders, elbows, wrists).
-constexpr int kLimbJoints[12] = {1, 2, 4, 5, 7, 8, 16, 17, 18, 19, 20, 21};
 
 // The larger side of the box of the confident keypoints (px).
 double KeypointExtentPx(const Eigen::Matrix<double, 25, 3>& kp, double min_confidence) {
@@ -259,22 +251,13 @@ double KeypointExtentPx(const Eigen::Matrix<double, 25, 3>& kp, double min_confi
   return hi.x() >= lo.x() ? (hi - lo).maxCoeff() : 0.0;
 }
 
-double LifterDistance(const BodyModel& model, const BodyParams& params, const BodyParams& lifted) {
-  BodyParams l = lifted;
-  l.betas = params.betas;
-  const RowMatrixX3d a = PoseBody(model, params, false).joints, b = PoseBody(model, l, false).joints;
-  double d2 = 0.0;
-  for (int j : kLimbJoints) d2 += ((a.row(j) - a.row(0)) - (b.row(j) - b.row(0))).squaredNorm();
-  return d2 / 12.0;
-}
-
 // The energy that picks the winner among attempts: the final energy with the pose-prior term
 // scaled by `prior_scale` (SelectionPriorScale; 1 = the final energy), plus the ranking prior's
 // energy (FitOptions::selection_prior) when there is one.
 double SelectionEnergy(const Attempt& a, const FitOptions& options, double prior_scale) {
   const auto it = a.energies.find("pose_prior");
   const double prior = it == a.energies.end() ? 0.0 : it->second;
-  double e = a.report.final_energy + (prior_scale - 1.0) * prior + options.lifter_selection_weight * a.lifter_d2;
+  double e = a.report.final_energy + (prior_scale - 1.0) * prior;
   if (options.selection_prior && options.selection_prior_weight > 0) {
     std::array<double, kBodyPoseSize> pose = a.params.body_pose;
     ceres::Problem::Options po;
@@ -530,50 +513,13 @@ FitResult FitBody(const BodyModel& model, const FitInput& input, const FitOption
 
 namespace {
 
-FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const FitOptions& options,
-                        Clock::time_point t0, FitResult result) {
+// The search over starts, hypotheses and orientations (or, with input.init, the refinement of that
+// estimate); `lifted`, when given, is one more start with its own orientation (the lifter's).
+FitResult Search(const BodyModel& model, const FitInput& input, const FitOptions& options, Clock::time_point t0,
+                 FitResult result, const BodyParams* lifted) {
   const L2PosePrior l2_prior;
   const PosePrior& prior = options.pose_prior ? *options.pose_prior : static_cast<const PosePrior&>(l2_prior);
   const Body25ModelPoints points = MakeBody25ModelPoints(model);
-  // The keypoint lifter's estimate: one more start, or refined as an external estimate.
-  std::optional<BodyParams> lifted;
-  if (!input.init && options.lifter) {
-    BodyParams estimate;
-    if (options.lifter->Predict(input.keypoints, input.camera, options.min_confidence, &estimate)) {
-      lifted = estimate;
-      if (options.lifter_use == LifterUse::kInit) {
-        FitInput refine = input;
-        refine.init = &estimate;
-        refine.init_has_translation = false;
-        FitOptions o = options;
-        o.lifter = nullptr;
-        o.init_weight = options.lifter_init_weight;
-        o.init_unseen_weight = options.lifter_unseen_weight;
-        o.init_sigma = options.lifter_sigma;
-        o.init_shape_weight = options.lifter_shape_weight;
-        FitResult refined = FitCleanInput(model, refine, o, t0, result);
-        const double extent = KeypointExtentPx(input.keypoints, options.min_confidence);
-        if (refined.ok && !(refined.mean_error_px > options.lifter_fallback_fraction * extent)) {
-          refined.flip_decision = "lifter estimate refined";
-          for (FitAttempt& a : refined.attempts) a.start = "lifter";
-          return refined;
-        }
-        // A poor fit (or none): the search, with the lifter's estimate as one more start; the
-        // better fit to the points wins.
-        o = options;
-        o.lifter_use = LifterUse::kStart;
-        FitResult searched = FitCleanInput(model, input, o, t0, result);
-        char why[160];
-        std::snprintf(why, sizeof(why), "lifter estimate refined to %.1f px (over %.2f x %.0f px): searched, ",
-                      refined.mean_error_px, options.lifter_fallback_fraction, extent);
-        const bool keep = refined.ok && !(searched.ok && searched.mean_error_px < refined.mean_error_px);
-        FitResult& r = keep ? refined : searched;
-        r.flip_decision = why + std::string(keep ? "refined kept" : "search won: " + searched.flip_decision);
-        r.iterations = refined.iterations + searched.iterations;
-        return std::move(r);
-      }
-    }
-  }
   BodyParams start;
   start.betas.assign(kNumBetas, 0.0);
   if (input.init != nullptr) {
@@ -678,13 +624,7 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
         attempts.push_back(std::move(a));
     }
   };
-  auto lifter_distances = [&](size_t from) {
-    if (lifted && options.lifter_selection_weight > 0)
-      for (size_t a = from; a < attempts.size(); ++a)
-        attempts[a].lifter_d2 = LifterDistance(model, attempts[a].params, *lifted);
-  };
   run_starts(first, first_name);
-  lifter_distances(0);
   // The pose prior's share in picking the winner grows with the noise the points show: the
   // median of the attempts' mean 2D errors (scaled px), over FitOptions::selection_noise_px,
   // squared, between 1 and selection_prior_scale (a fixed selection_prior_scale when the noise
@@ -732,7 +672,6 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   if (try_flip) {
     const size_t turned_from = attempts.size();
     run_starts(TurnAround(model, first), first_name == "front" ? "back" : "front");
-    lifter_distances(turned_from);
     const double scale = selection_scale();
     const size_t best_turned = best_of(turned_from, attempts.size(), scale);
     const bool turned_won = Better(attempts[best_turned], attempts[best_first], options, scale);
@@ -766,6 +705,44 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   if (result.seconds >= options.max_seconds) result.warnings.push_back("fit stopped at the time limit");
   result.ok = true;
   return result;
+}
+
+// The keypoint lifter's estimate (FitOptions::lifter), refined (kInit) or one more start of the
+// search (kStart); the search alone without a lifter, with --init or when the keypoints make no
+// lifter input.
+FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const FitOptions& options,
+                        Clock::time_point t0, FitResult result) {
+  BodyParams estimate;
+  if (input.init || !options.lifter ||
+      !options.lifter->Predict(input.keypoints, input.camera, options.min_confidence, &estimate))
+    return Search(model, input, options, t0, std::move(result), nullptr);
+  if (options.lifter_use == LifterUse::kStart) return Search(model, input, options, t0, std::move(result), &estimate);
+  FitInput refine = input;
+  refine.init = &estimate;
+  refine.init_has_translation = false;
+  FitOptions o = options;
+  o.init_weight = options.lifter_init_weight;
+  o.init_unseen_weight = options.lifter_unseen_weight;
+  o.init_sigma = options.lifter_sigma;
+  o.init_shape_weight = options.lifter_shape_weight;
+  FitResult refined = Search(model, refine, o, t0, result, nullptr);
+  const double extent = KeypointExtentPx(input.keypoints, options.min_confidence);
+  if (refined.ok && !(refined.mean_error_px > options.lifter_fallback_fraction * extent)) {
+    refined.flip_decision = "lifter estimate refined";
+    for (FitAttempt& a : refined.attempts) a.start = "lifter";
+    return refined;
+  }
+  // A poor fit (or none): the search, with the lifter's estimate as one more start; the better fit
+  // to the points wins.
+  FitResult searched = Search(model, input, options, t0, std::move(result), &estimate);
+  char why[160];
+  std::snprintf(why, sizeof(why), "lifter estimate refined to %.1f px (over %.2f x %.0f px): searched, ",
+                refined.mean_error_px, options.lifter_fallback_fraction, extent);
+  const bool keep = refined.ok && !(searched.ok && searched.mean_error_px < refined.mean_error_px);
+  FitResult& r = keep ? refined : searched;
+  r.flip_decision = why + std::string(keep ? "refined kept" : "search won: " + searched.flip_decision);
+  r.iterations = refined.iterations + searched.iterations;
+  return std::move(r);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 
 #include "bodyfit/geometry/rotation.h"
 #include "bodyfit/keypoints/layouts.h"
+#include "bodyfit/model/skeleton.h"
 
 namespace bodyfit {
 
@@ -100,35 +101,25 @@ constexpr unsigned char kLifterMagic[8] = {0x89, 'B', 'L', 'F', 0x0D, 0x0A, 0x1A
 constexpr size_t kLifterFixedHeader = 24;
 constexpr uint32_t kLifterFormatVersion = 1;
 
-uint32_t Le32(const std::string& b, size_t offset) {
-  uint32_t v = 0;
-  for (int i = 3; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(b[offset + i]);
-  return v;
-}
-
 }  // namespace
 
 Eigen::Matrix<double, 25, 3> MirrorKeypoints(const Eigen::Matrix<double, 25, 3>& keypoints, const PinholeCamera& camera) {
-  // BODY_25's left/right partners (Nose, Neck and MidHip are their own).
-  static constexpr int kPartner[25] = {0, 1, 5, 6, 7, 2, 3, 4, 8, 12, 13, 14, 9, 10, 11, 16, 15, 18, 17, 22, 23, 24, 19, 20, 21};
   Eigen::Matrix<double, 25, 3> m;
   for (int i = 0; i < 25; ++i) {
-    m.row(i) = keypoints.row(kPartner[i]);
-    m(i, 0) = 2.0 * camera.cx - keypoints(kPartner[i], 0);
+    m.row(i) = keypoints.row(kBody25Mirror[i]);
+    m(i, 0) = 2.0 * camera.cx - keypoints(kBody25Mirror[i], 0);
   }
   return m;
 }
 
 std::array<float, kLifterOutputs> MirrorOutput(const std::array<float, kLifterOutputs>& y) {
-  // SMPL's left/right joint partners among the 22 rotations (0 = global orientation).
-  static constexpr int kPartner[kLifterRotations] = {0, 2, 1, 3, 5, 4, 6, 8, 7, 9, 11, 10, 12, 14, 13, 15, 17, 16, 19, 18, 21, 20};
   // A rotation R seen in the mirror x -> -x (camera and body frame alike): M R M with M = diag(-1, 1, 1),
   // on the two stored columns: entry (r, c) changes sign when exactly one of r, c is x.
   std::array<float, kLifterOutputs> m;
   for (int k = 0; k < kLifterRotations; ++k)
     for (int c = 0; c < 2; ++c)
       for (int r = 0; r < 3; ++r) {
-        const float v = y[6 * kPartner[k] + 3 * c + r];
+        const float v = y[6 * kJointMirror[k] + 3 * c + r];  // rotation k: joint k (0 = global)
         m[6 * k + 3 * c + r] = ((r == 0) != (c == 0)) ? -v : v;
       }
   return m;
@@ -136,22 +127,23 @@ std::array<float, kLifterOutputs> MirrorOutput(const std::array<float, kLifterOu
 
 KeypointLifter KeypointLifter::Parse(const std::string& bytes, const std::string& source) {
   const std::string& s = source;
+  BODYFIT_CHECK(HostIsLittleEndian()) << s << ": this build reads little-endian hosts only";
   BODYFIT_CHECK(bytes.size() >= 8 && std::memcmp(bytes.data(), kLifterMagic, 8) == 0)
       << s << ": not a bodyfit keypoint lifter file (.blf): bad magic";
   BODYFIT_CHECK(bytes.size() >= kLifterFixedHeader)
       << s << ": truncated: " << bytes.size() << " bytes, the fixed header alone has " << kLifterFixedHeader;
-  const uint32_t version = Le32(bytes, 8);
+  const uint32_t version = ReadPod<uint32_t>(bytes, 8);
   BODYFIT_CHECK(version == kLifterFormatVersion)
       << s << ": format version " << version << ", this bodyfit reads version " << kLifterFormatVersion;
-  const uint64_t header_bytes = Le32(bytes, 12);
+  const uint64_t header_bytes = ReadPod<uint32_t>(bytes, 12);
   BODYFIT_CHECK(header_bytes > 0 && kLifterFixedHeader + header_bytes <= bytes.size())
       << s << ": truncated: the header announces " << header_bytes << " bytes, the file has "
       << bytes.size() - kLifterFixedHeader << " after the fixed header";
-  BODYFIT_CHECK(Crc32(bytes.data() + kLifterFixedHeader, header_bytes) == Le32(bytes, 16))
+  BODYFIT_CHECK(Crc32(bytes.data() + kLifterFixedHeader, header_bytes) == ReadPod<uint32_t>(bytes, 16))
       << s << ": header CRC mismatch (the file is damaged)";
   const size_t payload_offset = kLifterFixedHeader + header_bytes;
   const size_t payload_bytes = bytes.size() - payload_offset;
-  BODYFIT_CHECK(Crc32(bytes.data() + payload_offset, payload_bytes) == Le32(bytes, 20))
+  BODYFIT_CHECK(Crc32(bytes.data() + payload_offset, payload_bytes) == ReadPod<uint32_t>(bytes, 20))
       << s << ": payload CRC mismatch (the file is damaged or truncated)";
   const nlohmann::json header = nlohmann::json::parse(bytes.begin() + kLifterFixedHeader,
                                                       bytes.begin() + payload_offset, nullptr, false);
@@ -174,7 +166,6 @@ KeypointLifter KeypointLifter::Parse(const std::string& bytes, const std::string
                           outputs * hidden + outputs;
   BODYFIT_CHECK(payload_bytes == 4 * floats)
       << s << ": payload of " << payload_bytes << " bytes, the architecture needs " << 4 * floats;
-  BODYFIT_CHECK(HostIsLittleEndian()) << s << ": this build reads little-endian hosts only";
   std::vector<float> values(floats);  // an aligned copy (the payload's offset is any)
   std::memcpy(values.data(), bytes.data() + payload_offset, 4 * floats);
   for (float v : values) BODYFIT_CHECK(std::isfinite(v)) << s << ": a weight is not finite";
