@@ -14,6 +14,7 @@
 #include "bodyfit/core/error.h"
 #include "bodyfit/core/file.h"
 #include "bodyfit/fit/fitter.h"
+#include "bodyfit/fit/lifter.h"
 #include "bodyfit/io/camera_io.h"
 #include "bodyfit/io/fit_json.h"
 #include "bodyfit/io/gltf_scene.h"

@@ -33,6 +33,7 @@
 #include "bodyfit/core/asset_paths.h"
 #include "bodyfit/core/error.h"
 #include "bodyfit/fit/fitter.h"
+#include "bodyfit/fit/lifter.h"
 #include "bodyfit/fit/synthetic.h"
 #include "bodyfit/geometry/rotation.h"
 #include "bodyfit/model/body_model_io.h"

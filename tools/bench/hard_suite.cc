@@ -18,6 +18,7 @@
 #include "bodyfit/core/file.h"
 #include "bodyfit/fit/bench_metrics.h"
 #include "bodyfit/fit/fitter.h"
+#include "bodyfit/fit/lifter.h"
 #include "bodyfit/fit/synthetic.h"
 #include "bodyfit/geometry/rotation.h"
 #include "bodyfit/model/lbs.h"

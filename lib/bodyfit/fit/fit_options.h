@@ -8,7 +8,6 @@
 #include <string>
 #include <vector>
 
-#include "bodyfit/fit/lifter.h"
 #include "bodyfit/fit/pose_prior.h"
 
 namespace bodyfit {
@@ -78,6 +77,7 @@ struct DepthHypothesisOptions {
   double same_basin_m = 0.02;
 };
 
+class KeypointLifter;  // fit/lifter.h
 enum class LifterUse { kStart, kInit };
 
 struct FitOptions {

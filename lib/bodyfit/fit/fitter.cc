@@ -17,6 +17,7 @@
 #include "bodyfit/fit/cost_functions/reprojection_error.h"
 #include "bodyfit/fit/cost_functions/shape_prior.h"
 #include "bodyfit/fit/depth_hypotheses.h"
+#include "bodyfit/fit/lifter.h"
 #include "bodyfit/fit/joint_visibility.h"
 #include "bodyfit/fit/losses.h"
 #include "bodyfit/model/lbs.h"
