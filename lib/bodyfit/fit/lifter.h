@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The keypoint lifter: a small MLP that maps one person's BODY_25 keypoints (and the camera's
 // intrinsics) to a 3D pose, trained on synthetic views of mocap poses (tools/train_lifter). The
-// fit uses its estimate as one more start (FitOptions::lifter): where the points leave a limb's
-// depth open, the lifter has learned which way such limbs usually point.
+// fit refines its estimate (FitOptions::lifter, lifter_use): where the points leave a limb's depth
+// open, the lifter has learned which way such limbs usually point.
 #pragma once
 
 #include <Eigen/Core>
