@@ -226,7 +226,8 @@ TEST(DepthHypothesesTest, TheShippedLifterFitsThePresetPosesFromEverySide) {
       input.keypoints = SyntheticKeypoints(Model(), MakeBody25ModelPoints(Model()), truth, input.camera, {}, &rng);
       const FitResult r = FitBody(Model(), input, options);
       ASSERT_TRUE(r.ok) << preset << " yaw " << yaw << ": " << r.message;
-      EXPECT_EQ(r.flip_decision, "lifter estimate refined") << preset << " yaw " << yaw;
+      // The refined estimate, with the priors weaker or not (exact points): no search.
+      EXPECT_EQ(r.flip_decision.rfind("lifter estimate refined", 0), 0u) << preset << " yaw " << yaw << ": " << r.flip_decision;
       EXPECT_LT(PaMpjpe(r.joints_in_cam, gt.joints), 0.06) << preset << " yaw " << yaw;
       const PosedBody fitted = PoseBody(Model(), r.params, false);
       for (const auto& b : bones) {

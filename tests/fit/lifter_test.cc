@@ -229,6 +229,12 @@ TEST(LifterTest, BadLifterOptionsAreRefused) {
   o = FitOptions();
   o.lifter_unseen_weight = std::numeric_limits<double>::infinity();
   EXPECT_THROW(o.Validate(), Error);
+  o = FitOptions();
+  o.lifter_accurate_prior_scale = 0.0;
+  EXPECT_THROW(o.Validate(), Error);
+  o = FitOptions();
+  o.lifter_accurate_ratio = -0.1;
+  EXPECT_THROW(o.Validate(), Error);
 }
 
 const BodyModel& Model() {
@@ -261,6 +267,7 @@ TEST(LifterTest, TheFitStartsFromTheLifterOrRefinesIt) {
   // kInit: the estimate refined alone (no search) unless the refined fit is poor.
   options.lifter_use = LifterUse::kInit;
   options.lifter_fallback_fraction = 1e9;
+  options.lifter_accurate_ratio = 0.0;  // no second refinement with weaker priors (next test)
   const FitResult b = FitBody(Model(), input, options);
   ASSERT_TRUE(b.ok) << b.message;
   ASSERT_EQ(b.attempts.size(), 1u);
@@ -274,6 +281,45 @@ TEST(LifterTest, TheFitStartsFromTheLifterOrRefinesIt) {
   EXPECT_NE(c.flip_decision.find("searched"), std::string::npos) << c.flip_decision;
   EXPECT_GT(c.iterations, b.iterations);
   EXPECT_LE(c.mean_error_px, b.mean_error_px + 1e-9);  // the better fit to the points won
+}
+
+// Exact points: the refinement with the priors x 0.1 fits them closely and is kept; points with a
+// detector's noise (here 12 px on a person about 500 px tall) cannot be fitted that closely, and
+// the first refinement stays.
+TEST(LifterTest, AccuratePointsAreFittedWithWeakerPriors) {
+  BodyParams truth;
+  PresetPose("walking", &truth);
+  const Eigen::Vector3d w = RotationMatrixToAngleAxis(AngleAxisToMatrix(Eigen::Vector3d(M_PI, 0, 0)) *
+                                                      AngleAxisToMatrix(Eigen::Vector3d(0, 0.6, 0)));
+  truth.global_orient = {w.x(), w.y(), w.z()};
+  truth.transl = {0.0, 0.2, 3.5};
+  FitInput input;
+  input.camera = PinholeCamera::FromImageSize(1000, 1000);
+  const Body25ModelPoints points = MakeBody25ModelPoints(Model());
+  std::mt19937_64 rng(3);
+  input.keypoints = SyntheticKeypoints(Model(), points, truth, input.camera, {}, &rng);
+  FitOptions options;
+  options.lifter = std::make_shared<const KeypointLifter>(
+      KeypointLifter::Load(BODYFIT_ASSETS_DIR "/lifter/lifter_default.blf"));
+  const FitResult exact = FitBody(Model(), input, options);
+  ASSERT_TRUE(exact.ok) << exact.message;
+  EXPECT_NE(exact.flip_decision.find("accurate points"), std::string::npos) << exact.flip_decision;
+  options.lifter_accurate_ratio = 0.0;
+  const FitResult held = FitBody(Model(), input, options);
+  ASSERT_TRUE(held.ok) << held.message;
+  EXPECT_EQ(held.flip_decision, "lifter estimate refined");
+  EXPECT_LT(exact.mean_error_px, 0.7 * held.mean_error_px);
+  EXPECT_LT(exact.mean_error_px, 1.0);
+
+  options = FitOptions();
+  options.lifter = std::make_shared<const KeypointLifter>(
+      KeypointLifter::Load(BODYFIT_ASSETS_DIR "/lifter/lifter_default.blf"));
+  SyntheticOptions noisy;
+  noisy.noise_px = 12.0;
+  input.keypoints = SyntheticKeypoints(Model(), points, truth, input.camera, noisy, &rng);
+  const FitResult detector = FitBody(Model(), input, options);
+  ASSERT_TRUE(detector.ok) << detector.message;
+  EXPECT_EQ(detector.flip_decision, "lifter estimate refined");
 }
 
 }  // namespace

@@ -368,6 +368,10 @@ int RunBench(int argc, char** argv) {
   double lifter_shape = -1.0;
   app.add_option("--lifter-shape-weight", lifter_shape, "FitOptions::lifter_shape_weight");
   app.add_flag("--lifter-no-mirror", lifter_no_mirror, "KeypointLifter::mirror_average off: the network's direct answer only");
+  double lifter_accurate = -1.0, lifter_accurate_scale = -1.0, lifter_accurate_fraction = -1.0;
+  app.add_option("--lifter-accurate-fraction", lifter_accurate_fraction, "FitOptions::lifter_accurate_fraction");
+  app.add_option("--lifter-accurate", lifter_accurate, "FitOptions::lifter_accurate_ratio (0: off)");
+  app.add_option("--lifter-accurate-scale", lifter_accurate_scale, "FitOptions::lifter_accurate_prior_scale");
   double lifter_fallback = -1.0;
   app.add_option("--lifter-fallback", lifter_fallback, "FitOptions::lifter_fallback_fraction (--lifter-use init)");
   double selection_noise = -1.0;
@@ -533,6 +537,9 @@ int RunBench(int argc, char** argv) {
     if (lifter_weights[1] >= 0) options.lifter_unseen_weight = lifter_weights[1];
     if (lifter_weights[2] > 0) options.lifter_sigma = lifter_weights[2];
     if (lifter_fallback >= 0) options.lifter_fallback_fraction = lifter_fallback;
+    if (lifter_accurate >= 0) options.lifter_accurate_ratio = lifter_accurate;
+    if (lifter_accurate_fraction >= 0) options.lifter_accurate_fraction = lifter_accurate_fraction;
+    if (lifter_accurate_scale > 0) options.lifter_accurate_prior_scale = lifter_accurate_scale;
   }
   if (!selection_prior.empty()) {
     options.selection_prior = LoadNamedPosePrior(selection_prior, assets).prior;

@@ -61,6 +61,12 @@ void FitOptions::Validate() const {
   BODYFIT_CHECK(init_unseen_weight >= 0 && std::isfinite(init_unseen_weight)) << "--init-unseen-weight must be >= 0";
   for (const double w : {lifter_init_weight, lifter_unseen_weight, lifter_shape_weight, lifter_fallback_fraction})
     BODYFIT_CHECK(w >= 0 && std::isfinite(w)) << "fit options: the lifter's weights and fallback fraction must be >= 0";
+  BODYFIT_CHECK(lifter_accurate_ratio >= 0 && std::isfinite(lifter_accurate_ratio))
+      << "fit options: lifter_accurate_ratio must be >= 0";
+  BODYFIT_CHECK(lifter_accurate_fraction >= 0 && std::isfinite(lifter_accurate_fraction))
+      << "fit options: lifter_accurate_fraction must be >= 0";
+  BODYFIT_CHECK(lifter_accurate_prior_scale > 0 && lifter_accurate_prior_scale <= 1)
+      << "fit options: lifter_accurate_prior_scale must be in (0, 1]";
   BODYFIT_CHECK(lifter_sigma > 0 && std::isfinite(lifter_sigma)) << "fit options: lifter_sigma must be > 0";
   BODYFIT_CHECK(unseen_ankle_weight >= 0 && std::isfinite(unseen_ankle_weight))
       << "fit options: unseen_ankle_weight must be >= 0";

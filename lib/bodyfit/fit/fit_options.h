@@ -169,6 +169,17 @@ struct FitOptions {
   // The lifter estimates no shape: the weight of its refinement's anchor of the shape to the mean
   // (0: the stages' own shape prior only, as in the search).
   double lifter_shape_weight = 20.0;
+  // Accurate points (kInit): the weights above and the stages' prior weights suit detector-like
+  // keypoints and hold accurate points off. The refinement runs a second time with every prior
+  // term (the pose prior, bending, the shape prior, the seen joints' anchor and the shape anchor;
+  // not the unseen joints' anchor) scaled by lifter_accurate_prior_scale, and that fit is kept
+  // when the first one's mean 2D error is more than lifter_accurate_ratio times its own and its
+  // own is below lifter_accurate_fraction x the larger side of the keypoints' box: with noisy
+  // points both fits leave about the noise (ratio 1-2), with accurate ones the first leaves the
+  // priors' pull. Tuned on the hard benchmark's tune set (README "Fitting"). Ratio 0: off.
+  double lifter_accurate_ratio = 2.5;
+  double lifter_accurate_fraction = 0.008;
+  double lifter_accurate_prior_scale = 0.1;
   // More terms in every stage (FitTerms); nullptr = none.
   std::shared_ptr<const FitTerms> extra_terms;
 

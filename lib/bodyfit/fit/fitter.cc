@@ -730,6 +730,34 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
   const double extent = KeypointExtentPx(input.keypoints, options.min_confidence);
   if (refined.ok && !(refined.mean_error_px > options.lifter_fallback_fraction * extent)) {
     refined.flip_decision = "lifter estimate refined";
+    if (options.lifter_accurate_ratio > 0) {
+      // Accurate points: the priors' weights suit a detector's noise, and hold accurate points
+      // off. The same refinement with every prior weaker tells them apart: with noisy points both
+      // fits leave about the noise, with accurate ones the first leaves the priors' pull, several
+      // times the second's error. (A detector's outliers can do that too, and are not fitted
+      // closely with the priors weaker: the second fit must also be close.)
+      const double scale = options.lifter_accurate_prior_scale;
+      FitOptions a = o;
+      a.init_weight *= scale;
+      a.init_shape_weight *= scale;
+      for (FitStage& s : a.stages) {
+        s.pose_prior_weight *= scale;
+        s.bending_weight *= scale;
+        s.shape_weight *= scale;
+      }
+      FitResult weak = Search(model, refine, a, t0, result, nullptr);
+      const int iterations = refined.iterations + weak.iterations;
+      const double held = refined.mean_error_px, free = weak.mean_error_px;
+      if (weak.ok && held > options.lifter_accurate_ratio * free && free < options.lifter_accurate_fraction * extent) {
+        char why[160];
+        std::snprintf(why, sizeof(why),
+                      "lifter estimate refined; accurate points (2D error %.2f px, %.2f px with the priors x %g): the latter",
+                      held, free, scale);
+        weak.flip_decision = why;
+        refined = std::move(weak);
+      }
+      refined.iterations = iterations;
+    }
     for (FitAttempt& a : refined.attempts) a.start = "lifter";
     return refined;
   }
