@@ -32,8 +32,9 @@ struct Record {
 
 // A detector of random quality: exact (15 %), studio14 (15 %, small noise, confidence 1), or
 // detector-like with noise 0.1-0.9 x the benchmark's sigmas, outliers 0-8 %, an occluded limb in
-// 30 % of them and confidences 1 in a quarter (else falling with the error).
-DetectorOptions RandomDetector(std::mt19937_64* rng, int* kind) {
+// `occlude_share` of them (0.3 for the shipped lifter) and confidences 1 in a quarter (else
+// falling with the error).
+DetectorOptions RandomDetector(double occlude_share, std::mt19937_64* rng, int* kind) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double u = unit(*rng);
   DetectorOptions d;
@@ -52,7 +53,7 @@ DetectorOptions RandomDetector(std::mt19937_64* rng, int* kind) {
   *kind = 0;
   d.noise_scale = 0.1 + 0.8 * unit(*rng);
   d.outlier_rate = 0.08 * unit(*rng);
-  d.occlude_limb = unit(*rng) < 0.3;
+  d.occlude_limb = unit(*rng) < occlude_share;
   d.confidence_from_error = unit(*rng) >= 0.25;  // a quarter with every given point at confidence 1
   if (d.occlude_limb) *kind = 1;
   return d;
@@ -63,7 +64,7 @@ int Main(int argc, char** argv) {
   std::string model_path = std::string(BODYFIT_ASSETS_DIR) + "/body_model/bodyfit_neutral.bfm";
   std::string poses_file = "build/pose_sets/pose_set_all.bps", split = "train", out, hard_set;
   int samples = 100000, cases = 200;
-  double drop_share = 0.25;
+  double drop_share = 0.25, occlude_share = 0.3, mix_share = 0.0;
   unsigned seed = 1;
   app.add_option("--model", model_path, "body model (.bfm)");
   app.add_option("--poses-file", poses_file, "pose set (.bps)");
@@ -73,6 +74,9 @@ int Main(int argc, char** argv) {
   app.add_option("--cases", cases, "hard cases (with --hard-set), each in all four conditions");
   app.add_option("--seed", seed, "random seed");
   app.add_option("--drop-share", drop_share, "share of the random samples with random points missing");
+  app.add_option("--occlude-share", occlude_share, "share of the detector-like samples with an occluded limb");
+  app.add_option("--mix-share", mix_share,
+                 "share of the random samples whose legs (hips, knees, ankles, feet) come from a second random pose");
   app.add_option("--out", out, "output file")->required();
   CLI11_PARSE(app, argc, argv);
 
@@ -117,6 +121,13 @@ int Main(int argc, char** argv) {
       const PoseRecord& pr = set.poses[idx[pick(rng)]];
       BodyParams world;
       RecordJointRotations(pr, world.body_pose.data());
+      if (mix_share > 0 && unit(rng) < mix_share) {
+        // Pose mixing: the legs' rotations of another pose of the split (body_pose holds joints 1..23).
+        BodyParams other;
+        RecordJointRotations(set.poses[idx[pick(rng)]], other.body_pose.data());
+        for (const int j : {kLeftHip, kRightHip, kLeftKnee, kRightKnee, kLeftAnkle, kRightAnkle, kLeftFoot, kRightFoot})
+          for (int k = 0; k < 3; ++k) world.body_pose[3 * (j - 1) + k] = other.body_pose[3 * (j - 1) + k];
+      }
       const Eigen::Vector3d w = RotationMatrixToAngleAxis(RecordTilt(pr));
       world.global_orient = {w.x(), w.y(), w.z()};
       for (double& b : world.betas) b = 0.8 * normal(rng);
@@ -129,7 +140,7 @@ int Main(int argc, char** argv) {
       }
       int kind = 0;
       DetectorKeypoints det =
-          DetectorLikeKeypoints(model, points, view.params, view.camera, RandomDetector(&rng, &kind), &rng);
+          DetectorLikeKeypoints(model, points, view.params, view.camera, RandomDetector(occlude_share, &rng, &kind), &rng);
       // Random points missing (a quarter of the samples, each point with probability up to 0.3).
       if (drop_share > 0 && unit(rng) < drop_share) {
         const double p = 0.3 * unit(rng);
@@ -153,6 +164,8 @@ int Main(int argc, char** argv) {
   header["split"] = hard_set.empty() ? split : "hard " + hard_set;
   header["seed"] = seed;
   header["drop_share"] = drop_share;
+  header["occlude_share"] = occlude_share;
+  header["mix_share"] = mix_share;
   std::vector<double> jt(model.j_template.data(), model.j_template.data() + 72);
   header["j_template"] = jt;
   header["parents"] = std::vector<int>(kJointParents.begin(), kJointParents.end());
