@@ -201,6 +201,29 @@ TEST(DepthHypothesesTest, AFitStartedWithTheKneeKickedBackFindsItRaisedTowardsTh
   EXPECT_LT(PaMpjpe(r.joints_in_cam, gt.joints), PaMpjpe(plain.joints_in_cam, gt.joints));
 }
 
+// The default fit (the shipped lifter, exact points): the lifter puts the raised thigh backwards,
+// and its refinement with the detector-level priors stays there (measured 2026-12-22: PA-MPJPE
+// 24 cm); the refinement with weaker priors that exact points get follows the points to the right
+// side (7 cm).
+TEST(DepthHypothesesTest, TheDefaultFitRaisesTheKneeTowardsTheCamera) {
+  const BodyParams truth = KneeRaisedTowardsTheCamera();
+  const PosedBody gt = PoseBody(Model(), truth, false);
+  std::mt19937_64 rng(3);
+  FitInput input;
+  input.camera = Camera();
+  input.keypoints = SyntheticKeypoints(Model(), MakeBody25ModelPoints(Model()), truth, input.camera, {}, &rng);
+  FitOptions options;
+  options.lifter = std::make_shared<const KeypointLifter>(
+      KeypointLifter::Load(BODYFIT_ASSETS_DIR "/lifter/lifter_default.blf"));
+  const FitResult r = FitBody(Model(), input, options);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_NE(r.flip_decision.find("accurate points"), std::string::npos) << r.flip_decision;
+  const PosedBody fitted = PoseBody(Model(), r.params, false);
+  EXPECT_EQ(Side(fitted, 1, 4), Side(gt, 1, 4));
+  EXPECT_LT(PaMpjpe(r.joints_in_cam, gt.joints), 0.1);
+  EXPECT_LT(r.mean_error_px, 1.0);
+}
+
 // The shipped keypoint lifter (assets/lifter): the default fit from its estimate alone (no
 // starts, no hypotheses) recovers the preset poses seen from the front, from the side and from
 // behind, and gets the depth sign of every limb bone that points clearly along the view.
