@@ -24,6 +24,7 @@
 #include "bodyfit/core/error.h"
 #include "bodyfit/core/file.h"
 #include "bodyfit/fit/bench_metrics.h"
+#include "bodyfit/fit/lifter.h"
 #include "bodyfit/fit/sequence.h"
 #include "bodyfit/fit/synthetic.h"
 #include "bodyfit/geometry/rotation.h"
@@ -49,6 +50,7 @@ struct Args {
   bool baseline = true;
   int starts = FitOptions().prior_starts;  // of the single-image fits (per frame and cold)
   bool hypotheses = true;
+  std::string lifter = "none";  // the single-image fits' keypoint lifter: none, auto (the shipped one) or a .blf
   bool verbose = false;
   // Dropouts: each limb point (elbows, wrists, knees, ankles) starts missing for 3-10 frames with
   // this probability per frame; each frame is missing with frame_drop.
@@ -194,6 +196,8 @@ int Run(const Args& a) {
   single.pose_prior = LoadNamedPosePrior(a.prior, assets, {}).prior;
   single.prior_starts = a.starts;
   single.hypotheses.enabled = a.hypotheses;
+  if (a.lifter != "none")
+    single.lifter = std::make_shared<const KeypointLifter>(KeypointLifter::Load(a.lifter == "auto" ? assets.lifter : a.lifter));
   a.sequence.Validate();
   SequenceOptions so = a.sequence;
   so.fps = a.fps;
@@ -209,9 +213,9 @@ int Run(const Args& a) {
   BODYFIT_CHECK(!clips.empty()) << a.clips_file << ": no " << a.set << " clip has " << a.frames << " frames at "
                                 << a.fps << " fps";
   std::printf("sequence_bench: %zu %s clips x %d frames at %.0f fps, prior %s, %d more starts, hypotheses %s, "
-              "detector keypoints, %.0f %% frames missing, limb points missing for 3-10 frames at %.1f %% per frame\n",
+              "lifter %s, detector keypoints, %.0f %% frames missing, limb points missing for 3-10 frames at %.1f %% per frame\n",
               clips.size(), a.set.c_str(), a.frames, a.fps, a.prior.c_str(), a.starts, a.hypotheses ? "on" : "off",
-              100 * a.frame_drop, 100 * a.point_drop);
+              a.lifter.c_str(), 100 * a.frame_drop, 100 * a.point_drop);
 
   Metrics per_frame, sequence;
   nlohmann::json clips_json = nlohmann::json::array();
@@ -324,6 +328,10 @@ int main(int argc, char** argv) {
   app.add_option("--starts", a.starts, "Extra starts of the single-image fits (per frame and the cold fits)")
       ->capture_default_str();
   app.add_option("--hypotheses", a.hypotheses, "Limb-depth hypotheses in the single-image fits (1/0)")
+      ->capture_default_str();
+  app.add_option("--lifter", a.lifter,
+                 "Keypoint lifter of the single-image fits (per frame and the cold fits): none, auto (the shipped one, "
+                 "as bodyfit fit uses) or a .blf")
       ->capture_default_str();
   app.add_option("--shape-frames", a.sequence.shape_frames)->capture_default_str();
   app.add_option("--pose-weight", a.sequence.pose_weight)->capture_default_str();
