@@ -15,6 +15,7 @@
 #include "bodyfit/model/body_model_io.h"
 #include "bodyfit/model/lbs.h"
 #include "bodyfit/model/pose_presets.h"
+#include "testing/assets.h"
 
 namespace bodyfit {
 namespace {
@@ -213,8 +214,7 @@ TEST(DepthHypothesesTest, TheDefaultFitRaisesTheKneeTowardsTheCamera) {
   input.camera = Camera();
   input.keypoints = SyntheticKeypoints(Model(), MakeBody25ModelPoints(Model()), truth, input.camera, {}, &rng);
   FitOptions options;
-  options.lifter = std::make_shared<const KeypointLifter>(
-      KeypointLifter::Load(BODYFIT_ASSETS_DIR "/lifter/lifter_default.blf"));
+  options.lifter = testing::ShippedLifter();
   const FitResult r = FitBody(Model(), input, options);
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_NE(r.flip_decision.find("accurate points"), std::string::npos) << r.flip_decision;
@@ -229,8 +229,7 @@ TEST(DepthHypothesesTest, TheDefaultFitRaisesTheKneeTowardsTheCamera) {
 // behind, and gets the depth sign of every limb bone that points clearly along the view.
 TEST(DepthHypothesesTest, TheShippedLifterFitsThePresetPosesFromEverySide) {
   FitOptions options;
-  options.lifter = std::make_shared<const KeypointLifter>(
-      KeypointLifter::Load(BODYFIT_ASSETS_DIR "/lifter/lifter_default.blf"));
+  options.lifter = testing::ShippedLifter();
   options.hypotheses.enabled = false;
   const int bones[8][2] = {{16, 18}, {17, 19}, {18, 20}, {19, 21}, {1, 4}, {2, 5}, {4, 7}, {5, 8}};
   int counted = 0;

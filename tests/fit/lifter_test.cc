@@ -18,6 +18,7 @@
 #include "bodyfit/geometry/rotation.h"
 #include "bodyfit/model/body_model_io.h"
 #include "bodyfit/model/pose_presets.h"
+#include "testing/assets.h"
 
 namespace bodyfit {
 namespace {
@@ -299,8 +300,7 @@ TEST(LifterTest, AccuratePointsAreFittedWithWeakerPriors) {
   std::mt19937_64 rng(3);
   input.keypoints = SyntheticKeypoints(Model(), points, truth, input.camera, {}, &rng);
   FitOptions options;
-  options.lifter = std::make_shared<const KeypointLifter>(
-      KeypointLifter::Load(BODYFIT_ASSETS_DIR "/lifter/lifter_default.blf"));
+  options.lifter = testing::ShippedLifter();
   const FitResult exact = FitBody(Model(), input, options);
   ASSERT_TRUE(exact.ok) << exact.message;
   EXPECT_NE(exact.flip_decision.find("accurate points"), std::string::npos) << exact.flip_decision;
@@ -312,8 +312,7 @@ TEST(LifterTest, AccuratePointsAreFittedWithWeakerPriors) {
   EXPECT_LT(exact.mean_error_px, 1.0);
 
   options = FitOptions();
-  options.lifter = std::make_shared<const KeypointLifter>(
-      KeypointLifter::Load(BODYFIT_ASSETS_DIR "/lifter/lifter_default.blf"));
+  options.lifter = testing::ShippedLifter();
   SyntheticOptions noisy;
   noisy.noise_px = 12.0;
   input.keypoints = SyntheticKeypoints(Model(), points, truth, input.camera, noisy, &rng);

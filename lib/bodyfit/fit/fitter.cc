@@ -708,6 +708,19 @@ FitResult Search(const BodyModel& model, const FitInput& input, const FitOptions
   return result;
 }
 
+// `o` with every prior term of a refinement scaled by `scale`: the stages' pose prior, bending and
+// shape prior, the seen joints' and the shape's anchor (not the unseen joints' anchor).
+FitOptions WithPriorsScaled(FitOptions o, double scale) {
+  o.init_weight *= scale;
+  o.init_shape_weight *= scale;
+  for (FitStage& s : o.stages) {
+    s.pose_prior_weight *= scale;
+    s.bending_weight *= scale;
+    s.shape_weight *= scale;
+  }
+  return o;
+}
+
 // The keypoint lifter's estimate (FitOptions::lifter), refined (kInit) or one more start of the
 // search (kStart); the search alone without a lifter, with --init or when the keypoints make no
 // lifter input.
@@ -737,15 +750,7 @@ FitResult FitCleanInput(const BodyModel& model, const FitInput& input, const Fit
       // times the second's error. (A detector's outliers can do that too, and are not fitted
       // closely with the priors weaker: the second fit must also be close.)
       const double scale = options.lifter_accurate_prior_scale;
-      FitOptions a = o;
-      a.init_weight *= scale;
-      a.init_shape_weight *= scale;
-      for (FitStage& s : a.stages) {
-        s.pose_prior_weight *= scale;
-        s.bending_weight *= scale;
-        s.shape_weight *= scale;
-      }
-      FitResult weak = Search(model, refine, a, t0, result, nullptr);
+      FitResult weak = Search(model, refine, WithPriorsScaled(o, scale), t0, result, nullptr);
       const int iterations = refined.iterations + weak.iterations;
       const double held = refined.mean_error_px, free = weak.mean_error_px;
       if (weak.ok && held > options.lifter_accurate_ratio * free && free < options.lifter_accurate_fraction * extent) {
